@@ -1,0 +1,1 @@
+"""The ``orbit-gnc`` umbrella command. Each subcommand lives in its own module."""

@@ -1,0 +1,32 @@
+from setuptools import find_packages, setup
+
+package_name = 'orbit_gnc'
+
+# Node executables: `ros2 run orbit_gnc <name>` after colcon build, and console
+# scripts on the venv PATH after pip install.
+NODES = [
+    'orbit_sim_node = orbit_gnc.nodes.orbit_sim_node:main',
+    'orbit_mpc_node = orbit_gnc.nodes.orbit_mpc_node:main',
+    'attitude_pd_node = orbit_gnc.nodes.attitude_pd_node:main',
+    'mcap_recorder_node = orbit_gnc.nodes.mcap_recorder_node:main',
+]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools', 'orbit_gnc_core', 'pyyaml'],
+    zip_safe=True,
+    maintainer='orbit_gnc developers',
+    maintainer_email='dev@orbit-gnc.invalid',
+    description='ROS 2 node graph and command line of orbit_gnc.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': NODES + ['orbit-gnc = orbit_gnc.cli.main:main'],
+    },
+)

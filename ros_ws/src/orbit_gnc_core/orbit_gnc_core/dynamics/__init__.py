@@ -1,0 +1,1 @@
+"""Orbital dynamics: gravity, perturbations, atmosphere, integrators, Kepler elements and frames."""
