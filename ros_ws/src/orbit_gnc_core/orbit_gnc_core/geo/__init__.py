@@ -1,0 +1,1 @@
+"""GEO final approach with attitude-coupled relative translation (paper 001). ROS-free."""

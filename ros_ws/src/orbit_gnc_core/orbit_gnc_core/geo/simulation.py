@@ -1,0 +1,156 @@
+"""Run descriptions -> batched kernel inputs -> per-run results, for experiments, PSO and campaigns.
+
+A :class:`RunSpec` names one closed-loop run (gains, coupling model, attitude case and
+control); :func:`simulate_runs` stacks any number of them into one batch for
+:func:`orbit_gnc_core.geo.kernel.simulate_batch`.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..attitude.dynamics import orbital_frame_dcm, orbital_rate_R
+from ..attitude.quaternion import (EulerSingularityWarning, dcm_from_euler321,
+                                   euler321_rates_to_body_rates, quat_from_dcm)
+from ..validation import ParameterError, require_choice, require_positive
+from . import kernel as K
+from .orbit import initial_relative_state
+from .scenario import (ATTITUDE_CONTROLS, COUPLINGS, force_gains_si, limit_si, mu_si,
+                       target_elements_si)
+
+
+@dataclass
+class RunSpec:
+    """One run. Force gains in SI [N/m, N s/m]; torque gains [N m/rad, N m s/rad]."""
+    name: str
+    kp_force_N_per_m: np.ndarray
+    kd_force_N_s_per_m: np.ndarray
+    kp_torque_Nm_per_rad: np.ndarray
+    kd_torque_Nms_per_rad: np.ndarray
+    coupling: str = 'none'
+    attitude_control: str = 'euler321'
+    euler_deg: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    euler_rates_deg_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    mass_kg: float | None = None
+    rho_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rho_dot_offset_m_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    meta: dict = field(default_factory=dict)
+
+
+def spec_from_scenario(sc: dict, name: str, *, gains: str, gain_unit: str, coupling: str,
+                       attitude_case: str, attitude_control: str, **kw) -> RunSpec:
+    """Build a RunSpec from the scenario's tables (gains = 'decoupled' | 'coupled')."""
+    require_choice('gains', gains, ('decoupled', 'coupled'))
+    require_choice('coupling', coupling, COUPLINGS)
+    require_choice('attitude_control', attitude_control, ATTITUDE_CONTROLS)
+    require_choice('attitude_case', attitude_case, sc['initial_attitude'])
+    g = sc['gains'][gains]
+    a = sc['gains']['attitude']
+    att = sc['initial_attitude'][attitude_case]
+    return RunSpec(name=name,
+                   kp_force_N_per_m=force_gains_si(g['kp_force'], gain_unit),
+                   kd_force_N_s_per_m=force_gains_si(g['kd_force'], gain_unit),
+                   kp_torque_Nm_per_rad=np.asarray(a['kp_torque_Nm_per_rad'], float),
+                   kd_torque_Nms_per_rad=np.asarray(a['kd_torque_Nms_per_rad'], float),
+                   coupling=coupling, attitude_control=attitude_control,
+                   euler_deg=np.asarray(att['euler_deg'], float),
+                   euler_rates_deg_s=np.asarray(att['euler_rates_deg_s'], float),
+                   meta=dict(gains=gains, gain_unit=gain_unit, coupling=coupling,
+                             attitude_case=attitude_case, attitude_control=attitude_control),
+                   **kw)
+
+
+def initial_state(sc: dict, spec: RunSpec) -> np.ndarray:
+    """Kernel state (22,) at t = 0.
+
+    Table 4's angles are 3-2-1 angles of the body w.r.t. the chaser's orbital frame R and
+    its rates are Euler-angle rates: omega_BR = E(angles) rates, then
+    omega_BI = omega_BR + A_BR omega_RI (eq 6, 15).
+    """
+    r_t, v_t, rho, rho_dot = initial_relative_state(target_elements_si(sc),
+                                                    float(sc['chaser']['delta_a_km']) * 1e3, mu_si(sc))
+    rho = rho + spec.rho_offset_m
+    rho_dot = rho_dot + spec.rho_dot_offset_m_s
+    r_c, v_c = r_t - rho, v_t - rho_dot
+    eul = np.radians(spec.euler_deg)
+    a_br = dcm_from_euler321(*eul)
+    c_ri = orbital_frame_dcm(r_c, v_c)
+    a_bi = a_br @ c_ri
+    q_bi = quat_from_dcm(a_bi)
+    w_br = euler321_rates_to_body_rates(eul, np.radians(spec.euler_rates_deg_s))
+    w_bi = w_br + a_br @ orbital_rate_R(r_c, v_c)
+    h_w = np.asarray(sc['chaser'].get('wheel_momentum0_Nms', [0, 0, 0]), float)
+    return np.concatenate([rho, rho_dot, r_t, v_t, q_bi, w_bi, h_w])
+
+
+def param_row(sc: dict, spec: RunSpec) -> np.ndarray:
+    p = np.empty(K.P_COLS)
+    p[0:3] = spec.kp_force_N_per_m
+    p[3:6] = spec.kd_force_N_s_per_m
+    p[6:9] = spec.kp_torque_Nm_per_rad
+    p[9:12] = spec.kd_torque_Nms_per_rad
+    p[12:15] = sc['chaser']['inertia_kg_m2']
+    p[15] = spec.mass_kg if spec.mass_kg is not None else sc['chaser']['mass_kg']
+    p[16:19] = sc['chaser']['lever_arm_body_m']
+    p[19] = K.COUPLING_CODES[spec.coupling]
+    p[20] = K.ATTITUDE_CODES[spec.attitude_control]
+    p[21] = limit_si(sc['limits'].get('thrust_max_N'))
+    p[22] = limit_si(sc['limits'].get('torque_max_Nm'))
+    return p
+
+
+@dataclass
+class BatchResult:
+    names: list
+    t_s: np.ndarray          # (n_rec,)
+    metrics: np.ndarray      # (B, n_metrics)
+    records: np.ndarray      # (B, n_rec, n_rec_cols)
+    y_final: np.ndarray
+
+    def metric_dict(self, b: int) -> dict:
+        out = {}
+        for k, name in enumerate(K.METRIC_NAMES):
+            v = float(self.metrics[b, k])
+            out[name] = None if math.isnan(v) else v
+        out['diverged'] = bool(self.metrics[b, 6])
+        out['euler_singular_steps'] = int(self.metrics[b, 10])
+        return out
+
+
+def simulate_arrays(y0, params, *, mu, dt_s, duration_s, record_every=1, approach_radius_m=100.0,
+                    settle_angle_deg=1.0, diverge_radius_m=1e8, with_attitude=True,
+                    euler_warn_deg=85.0):
+    """Thin validated wrapper over the compiled batch kernel."""
+    require_positive('dt_s', dt_s)
+    require_positive('duration_s', duration_s)
+    n_steps = int(round(duration_s / dt_s))
+    if n_steps < 1:
+        raise ParameterError(f'duration_s={duration_s!r} is invalid: needs >= one step of dt_s={dt_s}')
+    return K.simulate_batch(np.ascontiguousarray(y0, float), np.ascontiguousarray(params, float),
+                            float(mu), float(dt_s), n_steps, max(1, int(record_every)),
+                            float(approach_radius_m), math.radians(settle_angle_deg),
+                            float(diverge_radius_m), bool(with_attitude), math.radians(euler_warn_deg))
+
+
+def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: float | None = None,
+                  record_every: int = 1) -> BatchResult:
+    """Integrate all ``specs`` as one batch; warns if any run neared the Euler singularity."""
+    sim = sc['simulation']
+    dt = float(dt_s if dt_s is not None else sim['dt_s'])
+    y0 = np.stack([initial_state(sc, s) for s in specs])
+    params = np.stack([param_row(sc, s) for s in specs])
+    y, metrics, rec = simulate_arrays(
+        y0, params, mu=mu_si(sc), dt_s=dt, duration_s=duration_s, record_every=record_every,
+        approach_radius_m=sim['approach_radius_m'], settle_angle_deg=sim['settle_angle_deg'],
+        diverge_radius_m=sim['diverge_radius_m'], with_attitude=True,
+        euler_warn_deg=sim['euler_warn_deg'])
+    n_rec = rec.shape[1]
+    t = np.arange(n_rec) * dt * max(1, int(record_every))
+    bad = [s.name for s, m in zip(specs, metrics) if m[10] > 0]
+    if bad:
+        warnings.warn(f'3-2-1 Euler angles passed |theta| > {sim["euler_warn_deg"]} deg in runs {bad}: '
+                      f'the Euler PD law is near its singularity there', EulerSingularityWarning)
+    return BatchResult([s.name for s in specs], t, metrics, rec, y)
