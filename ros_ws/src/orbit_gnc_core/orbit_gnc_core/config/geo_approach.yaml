@@ -79,7 +79,7 @@ pso:                             # table 1 defaults; w = (n_max - n)/n_max (prin
     kd_torque: [5.0, 300.0]
   objective:                     # J = dv + w_t t_app/1000 s + w_e |rho_T|/100 m + w_a alpha_T/deg
     w_time_per_1000s: 10.0       # m/s per 1000 s of approach time (horizon if never reached)
-    w_final_error_per_100m: 10.0 # m/s per 100 m of final range
+    w_final_error_per_100m: 100.0 # m/s per 100 m of final range
     w_attitude_per_deg: 1.0      # m/s per deg of final attitude error
 campaign:
   cases: 64

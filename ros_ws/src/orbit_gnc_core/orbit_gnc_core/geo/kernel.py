@@ -1,7 +1,7 @@
 """Batched fixed-step RK4 simulation of the coupled GEO approach, compiled with numba.
 
 Every run of a batch (a PSO swarm, a Monte Carlo campaign, the experiment's cases)
-is stepped together in one call: time is the outer loop, the runs the inner loop.
+is integrated in one compiled call, never one solver call per run.
 Runs never read each other's data, so a batch split into chunks (Dask, process
 pool) gives bit-identical results to the whole batch.
 
@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 N_STATE = 22
 P_COLS = 23
@@ -42,7 +42,7 @@ RECORD_NAMES = ('rho_x', 'rho_y', 'rho_z', 'rhod_x', 'rhod_y', 'rhod_z',
                 'f_x', 'f_y', 'f_z', 't_x', 't_y', 't_z', 'att_err')
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, inline='always', error_model='numpy')
 def _dcm(q0, q1, q2, q3, a):
     """A(q) eq 9 into a (3,3) scratch, q scalar last (q3 here is q4 of the paper)."""
     a[0, 0] = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
@@ -56,7 +56,7 @@ def _dcm(q0, q1, q2, q3, a):
     a[2, 2] = -q0 * q0 - q1 * q1 + q2 * q2 + q3 * q3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, mass):
     """Chaser orbital frame R: fills A_BR = A_BI C_RI^T and omega_RI (R axes, eq 12-14).
 
@@ -84,7 +84,7 @@ def _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, mass):
     return 2.0 * h * rdot / (r * r * r)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def _rhs(y, p, fx, fy, fz, tx, ty, tz, mu, with_att, dy, a_bi, a_br, w_ri):
     """dy/dt for one run under held force F (ECI) [N] and control torque T (body) [N m]."""
     m = p[15]
@@ -146,7 +146,7 @@ def _rhs(y, p, fx, fy, fz, tx, ty, tz, mu, with_att, dy, a_bi, a_br, w_ri):
         dy[5] -= ccz + 2.0 * vvz + dcz
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
     """ZOH commands at a step start: out = [F(3) ECI, T(3) body, rho_m, alpha, omega_BR(3)].
 
@@ -215,7 +215,7 @@ def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
     out[5] = min(max(p[8] * ez - p[11] * obz, -tmax), tmax)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def rhs_one(y, p, force_eci_N, torque_body_Nm, mu, with_att):
     """Python-callable right-hand side (tests compare it with the numpy references)."""
     dy = np.zeros(N_STATE)
@@ -225,7 +225,7 @@ def rhs_one(y, p, force_eci_N, torque_body_Nm, mu, with_att):
     return dy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
 def control_one(y, p, with_att):
     """Python-callable ZOH control: returns (out(11), euler(3))."""
     out = np.zeros(11); eul = np.zeros(3)
@@ -234,10 +234,91 @@ def control_one(y, p, with_att):
     return out, eul
 
 
-@njit(cache=True)
+@njit(cache=True, error_model='numpy')
+def _run_one(yb, p, mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_rad,
+             diverge_radius_m, with_att, singular_theta_rad, met, rec):
+    """Integrate one run in place; fills its metric row and record block."""
+    k1 = np.empty(N_STATE); k2 = np.empty(N_STATE); k3 = np.empty(N_STATE); k4 = np.empty(N_STATE)
+    ys = np.empty(N_STATE)
+    ctl = np.empty(11); eul = np.empty(3)
+    a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
+    t_out = -dt
+    t_unsettled = -dt
+    for step in range(n_steps + 1):
+        t = step * dt
+        _control(yb, p, with_att, ctl, a_bi, a_br, w_ri, eul)
+        rng = math.sqrt(yb[0] * yb[0] + yb[1] * yb[1] + yb[2] * yb[2])
+        # NaN fails every comparison, so this also masks a non-finite state
+        ok = (rng < diverge_radius_m) and math.isfinite(yb[3] + yb[4] + yb[5] + yb[12] + yb[16]
+                                                        + yb[17] + yb[18] + ctl[0] + ctl[3])
+        if not ok:
+            met[6] = 1.0
+            met[0] = np.nan
+            met[4] = np.nan
+            return
+        fx = ctl[0]; fy = ctl[1]; fz = ctl[2]; tx = ctl[3]; ty = ctl[4]; tz = ctl[5]
+        fn = math.sqrt(fx * fx + fy * fy + fz * fz)
+        tn = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if ctl[6] >= approach_radius_m:
+            t_out = t
+        if with_att and ctl[7] > settle_angle_rad:
+            t_unsettled = t
+        if abs(eul[1]) > singular_theta_rad:
+            met[10] += 1.0
+        # out of the target's orbit plane: rho . h_T/|h_T|
+        hx = yb[7] * yb[11] - yb[8] * yb[10]
+        hy = yb[8] * yb[9] - yb[6] * yb[11]
+        hz = yb[6] * yb[10] - yb[7] * yb[9]
+        oop = abs(yb[0] * hx + yb[1] * hy + yb[2] * hz) / math.sqrt(hx * hx + hy * hy + hz * hz)
+        met[3] = max(met[3], oop)
+        met[7] = ctl[6]
+        met[8] = ctl[7] * 180.0 / math.pi
+        if step % rec_every == 0:
+            r = rec[step // rec_every]
+            for k in range(12):
+                r[k] = yb[k]
+            r[12] = eul[0]; r[13] = eul[1]; r[14] = eul[2]
+            r[15] = ctl[8]; r[16] = ctl[9]; r[17] = ctl[10]
+            r[18] = fx; r[19] = fy; r[20] = fz; r[21] = tx; r[22] = ty; r[23] = tz
+            r[24] = ctl[7]
+        if step == n_steps:
+            break
+        # the last sample is a measurement only: effort is counted over [0, T)
+        met[1] = max(met[1], fn)
+        met[2] += fn * dt / p[15]
+        met[5] = max(met[5], tn)
+        met[9] += tn * dt
+        _rhs(yb, p, fx, fy, fz, tx, ty, tz, mu, with_att, k1, a_bi, a_br, w_ri)
+        for k in range(N_STATE):
+            ys[k] = yb[k] + 0.5 * dt * k1[k]
+        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k2, a_bi, a_br, w_ri)
+        for k in range(N_STATE):
+            ys[k] = yb[k] + 0.5 * dt * k2[k]
+        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k3, a_bi, a_br, w_ri)
+        for k in range(N_STATE):
+            ys[k] = yb[k] + dt * k3[k]
+        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k4, a_bi, a_br, w_ri)
+        for k in range(N_STATE):
+            yb[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        if with_att:
+            qn = math.sqrt(yb[12] ** 2 + yb[13] ** 2 + yb[14] ** 2 + yb[15] ** 2)
+            for k in range(12, 16):
+                yb[k] /= qn
+    met[0] = t_out + dt if met[7] < approach_radius_m else np.nan
+    if with_att and met[8] * math.pi / 180.0 <= settle_angle_rad:
+        met[4] = t_unsettled + dt
+    else:
+        met[4] = np.nan
+
+
+@njit(cache=True, error_model='numpy', parallel=True)
 def simulate_batch(y0, params, mu, dt, n_steps, rec_every, approach_radius_m,
                    settle_angle_rad, diverge_radius_m, with_att, singular_theta_rad):
     """RK4-integrate every run of the batch over ``n_steps`` steps of ``dt`` [s].
+
+    One compiled call for the whole batch; runs are independent lanes spread over
+    numba's threads (``numba.set_num_threads``), so the result does not depend on the
+    thread count or on how a caller chunks the batch.
 
     Returns
     -------
@@ -250,86 +331,7 @@ def simulate_batch(y0, params, mu, dt, n_steps, rec_every, approach_radius_m,
     y = y0.copy()
     metrics = np.zeros((nb, 11))
     records = np.full((nb, n_rec, 25), np.nan)
-    t_out = np.full(nb, -dt)
-    t_unsettled = np.full(nb, -dt)
-    dead = np.zeros(nb, dtype=np.bool_)
-    k1 = np.empty(N_STATE); k2 = np.empty(N_STATE); k3 = np.empty(N_STATE); k4 = np.empty(N_STATE)
-    ys = np.empty(N_STATE)
-    ctl = np.empty(11); eul = np.empty(3)
-    a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
-    for step in range(n_steps + 1):
-        t = step * dt
-        for b in range(nb):
-            if dead[b]:
-                continue
-            yb = y[b]
-            p = params[b]
-            _control(yb, p, with_att, ctl, a_bi, a_br, w_ri, eul)
-            rng = math.sqrt(yb[0] * yb[0] + yb[1] * yb[1] + yb[2] * yb[2])
-            ok = rng < diverge_radius_m
-            for k in range(N_STATE):
-                if not math.isfinite(yb[k]):
-                    ok = False
-            if not ok:
-                dead[b] = True
-                metrics[b, 6] = 1.0
-                continue
-            fx = ctl[0]; fy = ctl[1]; fz = ctl[2]; tx = ctl[3]; ty = ctl[4]; tz = ctl[5]
-            fn = math.sqrt(fx * fx + fy * fy + fz * fz)
-            tn = math.sqrt(tx * tx + ty * ty + tz * tz)
-            if ctl[6] >= approach_radius_m:
-                t_out[b] = t
-            if with_att and ctl[7] > settle_angle_rad:
-                t_unsettled[b] = t
-            if abs(eul[1]) > singular_theta_rad:
-                metrics[b, 10] += 1.0
-            # out of the target's orbit plane: rho . h_T/|h_T|
-            hx = yb[7] * yb[11] - yb[8] * yb[10]
-            hy = yb[8] * yb[9] - yb[6] * yb[11]
-            hz = yb[6] * yb[10] - yb[7] * yb[9]
-            oop = abs(yb[0] * hx + yb[1] * hy + yb[2] * hz) / math.sqrt(hx * hx + hy * hy + hz * hz)
-            metrics[b, 3] = max(metrics[b, 3], oop)
-            metrics[b, 7] = ctl[6]
-            metrics[b, 8] = ctl[7] * 180.0 / math.pi
-            if step % rec_every == 0:
-                r = records[b, step // rec_every]
-                for k in range(12):
-                    r[k] = yb[k]
-                r[12] = eul[0]; r[13] = eul[1]; r[14] = eul[2]
-                r[15] = ctl[8]; r[16] = ctl[9]; r[17] = ctl[10]
-                r[18] = fx; r[19] = fy; r[20] = fz; r[21] = tx; r[22] = ty; r[23] = tz
-                r[24] = ctl[7]
-            if step == n_steps:
-                continue
-            # the last sample is a measurement only: effort is counted over [0, T)
-            metrics[b, 1] = max(metrics[b, 1], fn)
-            metrics[b, 2] += fn * dt / p[15]
-            metrics[b, 5] = max(metrics[b, 5], tn)
-            metrics[b, 9] += tn * dt
-            _rhs(yb, p, fx, fy, fz, tx, ty, tz, mu, with_att, k1, a_bi, a_br, w_ri)
-            for k in range(N_STATE):
-                ys[k] = yb[k] + 0.5 * dt * k1[k]
-            _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k2, a_bi, a_br, w_ri)
-            for k in range(N_STATE):
-                ys[k] = yb[k] + 0.5 * dt * k2[k]
-            _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k3, a_bi, a_br, w_ri)
-            for k in range(N_STATE):
-                ys[k] = yb[k] + dt * k3[k]
-            _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k4, a_bi, a_br, w_ri)
-            for k in range(N_STATE):
-                yb[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
-            if with_att:
-                qn = math.sqrt(yb[12] ** 2 + yb[13] ** 2 + yb[14] ** 2 + yb[15] ** 2)
-                for k in range(12, 16):
-                    yb[k] /= qn
-    for b in range(nb):
-        if dead[b]:
-            metrics[b, 0] = np.nan
-            metrics[b, 4] = np.nan
-            continue
-        metrics[b, 0] = t_out[b] + dt if metrics[b, 7] < approach_radius_m else np.nan
-        if with_att:
-            metrics[b, 4] = t_unsettled[b] + dt if metrics[b, 8] * math.pi / 180.0 <= settle_angle_rad else np.nan
-        else:
-            metrics[b, 4] = np.nan
+    for b in prange(nb):
+        _run_one(y[b], params[b], mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_rad,
+                 diverge_radius_m, with_att, singular_theta_rad, metrics[b], records[b])
     return y, metrics, records

@@ -149,7 +149,7 @@ def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: fl
         euler_warn_deg=sim['euler_warn_deg'])
     n_rec = rec.shape[1]
     t = np.arange(n_rec) * dt * max(1, int(record_every))
-    bad = [s.name for s, m in zip(specs, metrics) if m[10] > 0]
+    bad = [s.name for s, m in zip(specs, metrics) if m[10] > 0 and s.attitude_control == 'euler321']
     if bad:
         warnings.warn(f'3-2-1 Euler angles passed |theta| > {sim["euler_warn_deg"]} deg in runs {bad}: '
                       f'the Euler PD law is near its singularity there', EulerSingularityWarning)

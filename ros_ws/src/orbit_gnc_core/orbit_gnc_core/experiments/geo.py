@@ -1,0 +1,339 @@
+"""``orbit-gnc experiment geo``: the GEO paper's (001) cases, figures 1-13 and a claims report.
+
+Cases (paper sec. 5): decoupled (table 5 gains, no coupling), coupled from a calm start and
+coupled from a tumbling start (table 6 gains), each with the attitude PD on and off.
+They run under both coupling models (``paper``: eq 22 as printed, omega_BR added to
+inertial components; ``lever_arm``: the body-fixed point kinematics) and both gain-unit
+readings (per_m, per_km).  One extra control run per reading, ``gains_only``, flies
+table 6 gains on the uncoupled model, to separate the gain change from the model change.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..attitude.quaternion import EulerSingularityWarning
+from ..geo.orbit import to_lvlh
+from ..geo.scenario import GAIN_UNITS, load_geo_scenario
+from ..geo.simulation import simulate_runs, spec_from_scenario
+
+CASES = [('decoupled_calm', 'decoupled', 'calm', False),
+         ('coupled_calm', 'coupled', 'calm', True),
+         ('coupled_tumbling', 'coupled', 'tumbling', True)]
+ATT = {'attctl': True, 'attfree': False}
+RESULT_KEYS = ('approach_time_s', 'peak_force_N', 'delta_v_m_s', 'max_out_of_plane_m',
+               'attitude_settle_time_s', 'peak_torque_Nm', 'diverged')
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument('--out', required=True, help='output directory (results.json, report.md, fig*.png)')
+    parser.add_argument('--scenario', default='geo_approach', help='scenario name or YAML path (default geo_approach)')
+    parser.add_argument('--gain-unit', choices=sorted(GAIN_UNITS), default=None,
+                        help='reading of the paper gains drawn in the figures: per_m = N/m and N s/m, '
+                             'per_km = N/km and N s/km (default: gains.unit of the scenario); both are always run')
+    parser.add_argument('--attitude-control', choices=['euler321', 'quaternion'], default=None,
+                        help='attitude PD law when attitude is controlled (default: scenario model.attitude_control)')
+    parser.add_argument('--dt', type=float, default=None, help='RK4 step and control period [s] (default: scenario simulation.dt_s)')
+    parser.add_argument('--duration-per-m', type=float, default=None,
+                        help='horizon under the per_m reading [s] (default: scenario)')
+    parser.add_argument('--duration-per-km', type=float, default=None,
+                        help='horizon under the per_km reading [s] (default: scenario, 12 days)')
+    parser.add_argument('--thrust-max', type=float, default=None, help='thrust limit per axis [N] (default: unlimited)')
+    parser.add_argument('--torque-max', type=float, default=None, help='torque limit per axis [N m] (default: unlimited)')
+    parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+
+
+def _specs(sc, unit, att_law):
+    specs = []
+    for model in ('paper', 'lever_arm'):
+        for case, gains, start, coupled in CASES:
+            if not coupled and model == 'lever_arm':
+                continue
+            for att, on in ATT.items():
+                name = f'{case}_{att}__{model if coupled else "none"}__{unit}'
+                specs.append(spec_from_scenario(sc, name, gains=gains, gain_unit=unit,
+                                                coupling=model if coupled else 'none',
+                                                attitude_case=start,
+                                                attitude_control=att_law if on else 'off'))
+    specs.append(spec_from_scenario(sc, f'gains_only_calm_attctl__none__{unit}', gains='coupled',
+                                    gain_unit=unit, coupling='none', attitude_case='calm',
+                                    attitude_control=att_law))
+    return specs
+
+
+def main(args) -> int:
+    t_start = time.time()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    over = {'limits': {}}
+    if args.thrust_max is not None:
+        over['limits']['thrust_max_N'] = args.thrust_max
+    if args.torque_max is not None:
+        over['limits']['torque_max_Nm'] = args.torque_max
+    sc = load_geo_scenario(args.scenario, over)
+    att_law = args.attitude_control or sc['model']['attitude_control']
+    if att_law == 'off':
+        att_law = 'euler321'
+    dt = args.dt or float(sc['simulation']['dt_s'])
+    fig_unit = args.gain_unit or sc['gains']['unit']
+    durations = {'per_m': args.duration_per_m or sc['simulation']['per_m']['duration_s'],
+                 'per_km': args.duration_per_km or sc['simulation']['per_km']['duration_s']}
+    runs, batches, warn_runs = {}, {}, []
+    for unit in ('per_m', 'per_km'):
+        specs = _specs(sc, unit, att_law)
+        with warnings.catch_warnings(record=True) as wl:
+            warnings.simplefilter('always', EulerSingularityWarning)
+            res = simulate_runs(sc, specs, duration_s=durations[unit], dt_s=dt,
+                                record_every=sc['simulation'][unit]['record_every_steps'])
+        warn_runs += [str(w.message) for w in wl]
+        batches[unit] = (specs, res)
+        for b, s in enumerate(specs):
+            m = res.metric_dict(b)
+            runs[s.name] = {k: m[k] for k in RESULT_KEYS}
+            runs[s.name].update(final_range_m=m['final_range_m'], euler_singular_steps=m['euler_singular_steps'],
+                                **s.meta, duration_s=durations[unit])
+    # fine-grained first 600 s of the attitude (paper fig 10 spans 500 s)
+    specs_u, _ = batches[fig_unit]
+    detail = simulate_runs(sc, specs_u, duration_s=600.0, dt_s=dt, record_every=1)
+    results = {'paper': 'Kosari & Beglari 2017 (seed 001)', 'figure_gain_unit': fig_unit,
+               'attitude_control_law': att_law, 'dt_s': dt, 'durations_s': durations,
+               'initial_state': _initial_state_summary(sc), 'runs': runs,
+               'warnings': warn_runs, 'wall_time_s': None}
+    if not args.no_figures:
+        _figures(out, batches[fig_unit], detail, fig_unit)
+    results['wall_time_s'] = time.time() - t_start
+    (out / 'results.json').write_text(json.dumps(results, indent=2, allow_nan=False, default=_json))
+    (out / 'report.md').write_text(_report(results))
+    print(f'geo experiment: {len(runs)} runs, {time.time() - t_start:.1f} s -> {out}')
+    return 0
+
+
+def _json(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    raise TypeError(type(o))
+
+
+def _initial_state_summary(sc):
+    from ..geo.orbit import initial_relative_state
+    from ..geo.scenario import mu_si, target_elements_si
+    _, _, rho, rho_dot = initial_relative_state(target_elements_si(sc), sc['chaser']['delta_a_km'] * 1e3, mu_si(sc))
+    printed = np.array([-29.0645, 52.4337, 0.0]) * 1e3
+    return {'rho0_eci_m': rho.tolist(), 'rho_dot0_eci_m_s': rho_dot.tolist(),
+            'rho0_minus_printed_m': float(np.linalg.norm(rho - printed)),
+            'v_rel0_norm_m_s': float(np.linalg.norm(rho_dot))}
+
+
+# ----------------------------------------------------------------------------- figures
+def _figures(out, batch, detail, unit):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    specs, res = batch
+    idx = {s.name: b for b, s in enumerate(specs)}
+    t_h = res.t_s / 3600.0
+    tu = 'h'
+
+    def rec(name, cols, r=res):
+        return r.records[idx[name]][:, cols]
+
+    def n(case, att, model):
+        mdl = 'none' if case == 'decoupled_calm' else model
+        return f'{case}_{att}__{mdl}__{unit}'
+
+    styles = {'decoupled_calm': ('k', '-', 'decoupled'), 'coupled_calm': ('tab:blue', '--', 'coupled, calm start'),
+              'coupled_tumbling': ('tab:red', ':', 'coupled, tumbling start')}
+    figno = 1
+    for att, first in (('attctl', 1), ('attfree', 6)):
+        for k, axis in enumerate('XYZ'):
+            fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+            for ax, model in zip(axs, ('paper', 'lever_arm')):
+                for case, (c, ls, lab) in styles.items():
+                    ax.plot(t_h, rec(n(case, att, model), k) / 1e3, color=c, ls=ls, label=lab)
+                ax.set_title(f'{model} coupling')
+                ax.set_xlabel(f'time [{tu}]')
+                ax.set_ylabel(f'rho {axis}_I [km]')
+                ax.grid(True)
+                ax.legend(fontsize=8)
+            fig.suptitle(f'Fig {first + k}: relative position, {axis}_I axis, attitude '
+                         f'{"controlled" if att == "attctl" else "uncontrolled"} ({unit} gains)')
+            fig.tight_layout()
+            fig.savefig(out / f'fig{first + k:02d}_rel_pos_{axis.lower()}_{att}.png', dpi=80)
+            plt.close(fig)
+    t_d = detail.t_s
+    for fig_n, att, case, tr in ((4, 'attctl', 'coupled_calm', None), (5, 'attctl', 'coupled_tumbling', None),
+                                 (9, 'attfree', 'coupled_calm', 'long'), (10, 'attfree', 'coupled_tumbling', None)):
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        for ax, model in zip(axs, ('paper', 'lever_arm')):
+            if tr == 'long':
+                x, w = t_h, rec(n(case, att, model), [15, 16, 17])
+                ax.set_xlabel(f'time [{tu}]')
+            else:
+                x, w = t_d, detail.records[idx[n(case, att, model)]][:, 15:18]
+                ax.set_xlabel('time [s]')
+            for j, (lab, ls) in enumerate((('X_R', '--'), ('Y_R', ':'), ('Z_R', '-'))):
+                ax.plot(x, np.degrees(w[:, j]), ls=ls, label=f'omega_BR about {lab}')
+            ax.set_ylabel('body rate relative to orbital frame [deg/s]')
+            ax.set_title(f'{model} coupling')
+            ax.grid(True)
+            ax.legend(fontsize=8)
+        fig.suptitle(f'Fig {fig_n}: omega_BR, {case.replace("coupled_", "")} start, attitude '
+                     f'{"controlled" if att == "attctl" else "uncontrolled"}')
+        fig.tight_layout()
+        fig.savefig(out / f'fig{fig_n:02d}_omega_br_{case}_{att}.png', dpi=80)
+        plt.close(fig)
+    for fig_n, att in ((11, 'attctl'), (12, 'attfree')):
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        for ax, start in zip(axs, ('calm', 'tumbling')):
+            f_dec = np.linalg.norm(rec(n('decoupled_calm', att, 'paper'), [18, 19, 20]), axis=1)
+            ax.semilogy(t_h, f_dec, 'k-', label='decoupled')
+            for model, c in (('paper', 'tab:red'), ('lever_arm', 'tab:blue')):
+                f = np.linalg.norm(rec(n(f'coupled_{start}', att, model), [18, 19, 20]), axis=1)
+                ax.semilogy(t_h, f, color=c, ls=':', label=f'coupled ({model})')
+            ax.set_xlabel(f'time [{tu}]')
+            ax.set_ylabel('|F_C| [N]')
+            ax.set_title(f'{start} start')
+            ax.grid(True, which='both')
+            ax.legend(fontsize=8)
+        fig.suptitle(f'Fig {fig_n}: control force magnitude, attitude '
+                     f'{"controlled" if att == "attctl" else "uncontrolled"} ({unit} gains)')
+        fig.tight_layout()
+        fig.savefig(out / f'fig{fig_n:02d}_force_{att}.png', dpi=80)
+        plt.close(fig)
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection='3d')
+    for case, (c, ls, lab) in styles.items():
+        r = rec(n(case, 'attctl', 'lever_arm'), list(range(12)))
+        pos, _ = to_lvlh(r[:, 0:3], r[:, 3:6], r[:, 6:9], r[:, 9:12])
+        ax.plot(pos[:, 0] / 1e3, pos[:, 1] / 1e3, pos[:, 2], color=c, ls=ls, label=lab)
+    ax.set_xlabel('radial [km]')
+    ax.set_ylabel('along-track [km]')
+    ax.set_zlabel('cross-track [m]')
+    ax.set_title(f'Fig 13: rho in target LVLH (lever-arm model, {unit})')
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / 'fig13_trajectory_lvlh.png', dpi=80)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- report
+def _fmt(v, unit=''):
+    if v is None:
+        return 'n/a'
+    if isinstance(v, bool):
+        return str(v)
+    if abs(v) >= 1e5 or (0 < abs(v) < 1e-2):
+        return f'{v:.3g}{unit}'
+    return f'{v:.1f}{unit}'
+
+
+def _report(res):
+    runs = res['runs']
+    L = ['# GEO approach (paper 001): claims against measured results', '',
+         'Generated by `orbit-gnc experiment geo`. Nothing here is tuned to fit the paper: gains are '
+         'tables 5-7 as printed, read in both unit conventions.', '',
+         '## Initial state', '',
+         f"rho0 = R_T - R_C = {np.round(np.array(res['initial_state']['rho0_eci_m']) / 1e3, 4).tolist()} km; "
+         f"distance to the printed R_rel0: {res['initial_state']['rho0_minus_printed_m']:.3f} m; "
+         f"|V_rel0| = {res['initial_state']['v_rel0_norm_m_s']:.3f} m/s (the print's x10^3 km/s is x10^-3 km/s).", '',
+         '## All runs', '',
+         '| run | approach [s] | peak |F| [N] | dv [m/s] | max out-of-plane [m] | att. settle [s] | peak |T| [N m] | diverged |',
+         '|---|---|---|---|---|---|---|---|']
+    for name, r in runs.items():
+        L.append(f"| {name} | {_fmt(r['approach_time_s'])} | {_fmt(r['peak_force_N'])} | {_fmt(r['delta_v_m_s'])} | "
+                 f"{_fmt(r['max_out_of_plane_m'])} | {_fmt(r['attitude_settle_time_s'])} | {_fmt(r['peak_torque_Nm'])} | {r['diverged']} |")
+    L += ['', 'Approach: |rho| < 100 m and stays. Settle: attitude within 1 deg of the orbital frame and stays. '
+          'n/a = never reached within the horizon (or diverged).', '']
+    L += ['## Claims', '']
+    for unit in ('per_m', 'per_km'):
+        for model in ('paper', 'lever_arm'):
+            L += [f'### {unit} gains, {model} coupling', ''] + _claims(runs, unit, model) + ['']
+    L += ['## Gain units', '']
+    for unit in ('per_m', 'per_km'):
+        d = runs[f'decoupled_calm_attctl__none__{unit}']
+        L.append(f"- {unit}: decoupled peak force {_fmt(d['peak_force_N'])} N, approach {_fmt(d['approach_time_s'])} s "
+                 f"({_fmt((d['approach_time_s'] or math.nan) / 86400.0)} days), dv {_fmt(d['delta_v_m_s'])} m/s.")
+    L += ['', 'Default reading: **per_km**. Under per_m a 1082 kg GEO satellite would need ~10^5 N '
+          '(~10 g) and ~4-6 km/s of delta-v for a 60 km relocation, which no GEO platform has; '
+          'per_km gives ~10^2 N and a drift phase of days, and the paper plots the calm attitude over '
+          '10^5 s (fig 9), which only makes sense for a manoeuvre lasting days. Even so ~100 N is '
+          'large for a GEO bus (typical thrusters 10-22 N): set limits.thrust_max_N to study that.', '',
+          '## Coupling models', '',
+          '- `paper`: eq 22 as printed: omega_BR (body rate relative to the orbital frame, body '
+          'components) is crossed with the inertial rho and rho\' as if it were an inertial vector. '
+          'The centrifugal term has magnitude |omega_BR|^2 |rho|; with the tumbling rates '
+          '(|omega_BR| ~ 0.075 rad/s, |omega|^2 ~ 5.7e-3 s^-2) it exceeds K_P/m (9e-4 s^-2 per_m, '
+          '9e-7 per_km) and the closed loop diverges. The term treats the 60 km separation as a '
+          'lever arm rigidly attached to the chaser body, which it is not.',
+          '- `lever_arm` (physically consistent, Segal & Gurfil 2009, the paper\'s ref [22]): the centre '
+          'of mass follows eq 5 unchanged; the rotation enters through the body-fixed point d that '
+          'is measured and controlled, rho_p = rho - A^T d, whose acceleration carries '
+          'omega_BI x (omega_BI x d) + omega_BI\' x d with the *inertial* rate and the ~1.7 m '
+          'lever arm (eq 20 applied to d, not to rho).', '',
+          '## PSO', '', 'The paper does not give its objective, so its table values are not a target: see '
+          '`orbit-gnc tune geo` and pso/objective.py for ours.', '']
+    if res['warnings']:
+        L += ['## Warnings', ''] + [f'- {w}' for w in res['warnings']] + ['']
+    L.append(f"Wall time: {res['wall_time_s']:.1f} s.")
+    return '\n'.join(L) + '\n'
+
+
+def _claims(runs, unit, model):
+    def g(case, att, key, mdl=model):
+        return runs[f'{case}_{att}__{mdl}__{unit}'][key]
+
+    def dec(key, att='attctl'):
+        return runs[f'decoupled_calm_{att}__none__{unit}'][key]
+
+    out = []
+    tum_div = g('coupled_tumbling', 'attctl', 'diverged') or g('coupled_tumbling', 'attfree', 'diverged')
+    # C1
+    ta, tc = g('coupled_tumbling', 'attctl', 'approach_time_s'), g('coupled_calm', 'attctl', 'approach_time_s')
+    oa, oc = g('coupled_tumbling', 'attctl', 'max_out_of_plane_m'), g('coupled_calm', 'attctl', 'max_out_of_plane_m')
+    if g('coupled_tumbling', 'attctl', 'diverged'):
+        v = 'NOT REPRODUCED (diverges): the tumbling run diverges instead of approaching later'
+    elif ta is not None and tc is not None and ta > tc and oa > oc:
+        v = 'REPRODUCED'
+    elif ta is not None and tc is not None and ta > tc:
+        v = 'PARTLY (longer approach, not more out-of-plane)'
+    else:
+        v = 'NOT REPRODUCED'
+    out.append(f'- C1 "tumbling start: longer approach, larger errors, out of plane": {v}. approach '
+               f'tumbling {_fmt(ta)} s vs calm {_fmt(tc)} s; max out-of-plane {_fmt(oa)} m vs {_fmt(oc)} m '
+               f'(decoupled {_fmt(dec("max_out_of_plane_m"))} m).')
+    # C2
+    fd = dec('peak_force_N')
+    fg = runs[f'gains_only_calm_attctl__none__{unit}']['peak_force_N']
+    dvd, dvg = dec('delta_v_m_s'), runs[f'gains_only_calm_attctl__none__{unit}']['delta_v_m_s']
+    dvc = g('coupled_calm', 'attctl', 'delta_v_m_s')
+    dvcf = g('coupled_calm', 'attfree', 'delta_v_m_s')
+    dvt = g('coupled_tumbling', 'attctl', 'delta_v_m_s')
+    dvtf = g('coupled_tumbling', 'attfree', 'delta_v_m_s')
+    raised = dvc is not None and dvc > dvg * (1 + 1e-4)
+    v = ('REPRODUCED' if raised else
+         'NOT REPRODUCED by the model itself') if not tum_div else ('NOT TESTABLE for tumbling (diverged); '
+                                                                    + ('calm: raised' if raised else 'calm: not raised'))
+    out.append(f'- C2 "coupling raises the control force, much more with attitude uncontrolled": {v}. '
+               f'dv decoupled (table 5) {_fmt(dvd)} m/s, table 6 gains on the uncoupled model {_fmt(dvg)} m/s, '
+               f'coupled calm {_fmt(dvc)} / uncontrolled {_fmt(dvcf)} m/s, coupled tumbling {_fmt(dvt)} / '
+               f'uncontrolled {_fmt(dvtf)} m/s; peak |F| decoupled {_fmt(fd)} N vs table-6 gains {_fmt(fg)} N: '
+               f'most of the decoupled/coupled difference is the gain table, not the coupling.')
+    # C3
+    if dvc is not None and dvcf is not None and dvt is not None and dvtf is not None and not tum_div:
+        dc, dt_ = dvcf - dvc, dvtf - dvt
+        v = 'REPRODUCED' if abs(dt_) > 10 * abs(dc) and dt_ > 0 else 'NOT REPRODUCED'
+        out.append(f'- C3 "calm start: uncontrolled attitude costs little; tumbling: a lot": {v}. '
+                   f'extra dv from leaving attitude uncontrolled: calm {dc:+.4g} m/s, tumbling {dt_:+.4g} m/s.')
+    else:
+        out.append('- C3 "calm start: uncontrolled attitude costs little; tumbling: a lot": NOT TESTABLE '
+                   '(a tumbling run diverges under this model).')
+    # C4
+    out.append(f'- C4 "decoupled manoeuvre is planar, coupled leaves the plane": '
+               f'{"REPRODUCED" if dec("max_out_of_plane_m") < 1e-3 and (oc or 0) > 1e-3 else "NOT REPRODUCED"}. '
+               f'decoupled {_fmt(dec("max_out_of_plane_m"))} m, coupled calm {_fmt(oc)} m.')
+    return out
