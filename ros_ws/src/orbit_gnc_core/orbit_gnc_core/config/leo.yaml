@@ -1,0 +1,51 @@
+# LEO orbit correction (paper 000, Yasini, Roshanian & Taghavipour), base scenario.
+# SI units; angles in degrees only here, at the edge (names say _deg).
+description: LEO orbit correction around a 500 km sun-synchronous-like reference orbit
+constants: {}                 # overrides of orbit_gnc_core.constants.EarthConstants (mu_m3_s2, r_eq_m, j2, omega_rad_s)
+orbit:                        # reference orbit, tables 1-2
+  altitude_m: 500000.0        # above the equatorial radius; the paper's 620 km variant: --altitude 620000
+  eccentricity: 0.0
+  inclination_deg: 97.0
+  raan_deg: 75.0
+  arg_perigee_deg: 55.0
+  true_anomaly_deg: 0.0
+reference_model: j2           # what the reference orbit feels: keplerian | j2 | j2_drag (see docs/leo_model.md)
+spacecraft:                   # table 3
+  mass_kg: 100.0
+  drag_coefficient: 2.5
+  area_m2: 1.3
+atmosphere:
+  model: vallado              # vallado (piecewise table 8-4) | single_band (band holding the reference altitude)
+  corotating: true            # drag on the velocity relative to an atmosphere rotating with the Earth
+initial_state_hill:           # chaser relative to the reference, Hill frame (x radial, y along-track, z normal)
+  position_m: [1000.0, 1000.0, 1000.0]
+  velocity_m_s: [0.0, 0.0, 0.0]
+simulation:
+  duration_s: 22800.0         # about 4 orbits of 5677 s
+  control_dt_s: 30.0          # controller sample time (ZOH); the paper gives none; see docs/leo_model.md
+  plant_step_s: 1.0           # RK4 substep of the truth model
+  integrator: rk4             # rk4 (lockstep, deterministic) | dop853 (adaptive reference)
+thrusters:
+  max_force_N: [0.2, 0.2, 0.2]   # one thruster per Hill axis
+controller:
+  kind: mpc                   # mpc | lqr | lqr_saturated | pd
+  mpc:
+    np: 10                    # prediction horizon [steps]
+    nc: 4                     # control horizon [steps]; inputs held after nc
+    q: [0.015, 0.015, 0.015]  # output weight [1/m^2]
+    r: [0.08, 0.08, 0.08]     # input weight [1/N^2]
+    output_min_m: [0.0, 0.0, 0.0]         # eq 17: no altitude loss (0 <= dx) and the others
+    output_max_m: [5000.0, 5000.0, 5000.0]  # eq 17 dx_max, dy_max, dz_max (paper gives no values)
+    discretisation: zoh       # zoh (exact) | euler (the paper's eq 10)
+    feedforward: true         # eq 18: disturbance feed-forward from the controller's J2 + drag model
+    soft_penalty: 0.05        # soft fallback: price of a bound violation relative to one step's output weight
+    osqp:
+      eps_abs: 1.0e-6
+      eps_rel: 1.0e-6
+      max_iter: 10000
+      polish: true
+  lqr:
+    feedforward: false        # the paper's LQR has no disturbance feed-forward
+  pd:
+    kp_N_per_m: [2.0e-4, 2.0e-4, 2.0e-4]
+    kd_N_s_per_m: [2.0e-2, 2.0e-2, 2.0e-2]

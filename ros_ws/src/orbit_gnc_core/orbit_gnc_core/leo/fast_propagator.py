@@ -1,0 +1,108 @@
+"""Compiled (numba) RK4 propagation of the chaser/reference pair.
+
+The same physics as :class:`~orbit_gnc_core.leo.force_model.LeoForceModel`
+(two-body + J2 + exponential drag, thrust held in the reference's Hill axes),
+written in scalar form so one control step costs microseconds instead of
+milliseconds of numpy overhead on 3-vectors. ``test_leo_plant`` checks it
+against the numpy model to round-off.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _accel(r0, r1, r2, v0, v1, v2, mu, re, j2, omega_e, ballistic, table, corotating,
+           use_j2, use_drag):
+    rr = r0 * r0 + r1 * r1 + r2 * r2
+    r = math.sqrt(rr)
+    k = -mu / (rr * r)
+    a0, a1, a2 = k * r0, k * r1, k * r2
+    if use_j2 > 0.0:
+        f = use_j2 * 1.5 * j2 * mu * re * re / (rr * rr * r)
+        zz = 5.0 * r2 * r2 / rr
+        a0 += f * (zz - 1.0) * r0
+        a1 += f * (zz - 1.0) * r1
+        a2 += f * (zz - 3.0) * r2
+    if use_drag > 0.0:
+        h_km = (r - re) / 1000.0
+        i = 0
+        n = table.shape[0]
+        while i + 1 < n and table[i + 1, 0] <= h_km:
+            i += 1
+        rho = table[i, 1] * math.exp(-(h_km - table[i, 0]) / table[i, 2])
+        w0, w1, w2 = v0, v1, v2
+        if corotating:
+            w0 += omega_e * r1
+            w1 -= omega_e * r0
+        speed = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+        g = -0.5 * use_drag * rho * ballistic * speed
+        a0 += g * w0
+        a1 += g * w1
+        a2 += g * w2
+    return a0, a1, a2
+
+
+@njit(cache=True)
+def _rhs(y, out, a_hill, params, table, corotating):
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
+                                                        params[3], params[4], params[5], params[6])
+    # Hill axes of the reference (rows 6..11): thrust held constant in them.
+    rx, ry, rz, vx, vy, vz = y[6], y[7], y[8], y[9], y[10], y[11]
+    rn = math.sqrt(rx * rx + ry * ry + rz * rz)
+    hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+    xh = (rx / rn, ry / rn, rz / rn)
+    zh = (hx / hn, hy / hn, hz / hn)
+    yh = (zh[1] * xh[2] - zh[2] * xh[1], zh[2] * xh[0] - zh[0] * xh[2], zh[0] * xh[1] - zh[1] * xh[0])
+    t0 = a_hill[0] * xh[0] + a_hill[1] * yh[0] + a_hill[2] * zh[0]
+    t1 = a_hill[0] * xh[1] + a_hill[1] * yh[1] + a_hill[2] * zh[1]
+    t2 = a_hill[0] * xh[2] + a_hill[1] * yh[2] + a_hill[2] * zh[2]
+    c = _accel(y[0], y[1], y[2], y[3], y[4], y[5], mu, re, j2, omega_e, ballistic, table,
+               corotating, 1.0, 1.0)
+    f = _accel(rx, ry, rz, vx, vy, vz, mu, re, j2, omega_e, ballistic, table, corotating,
+               j2_ref, drag_ref)
+    out[0], out[1], out[2] = y[3], y[4], y[5]
+    out[3], out[4], out[5] = c[0] + t0, c[1] + t1, c[2] + t2
+    out[6], out[7], out[8] = vx, vy, vz
+    out[9], out[10], out[11] = f[0], f[1], f[2]
+
+
+@njit(cache=True)
+def rk4_pair(y0, a_hill_m_s2, duration_s, h_max_s, params, table, corotating):
+    """RK4 over ``duration_s`` in equal substeps <= ``h_max_s``; y = [chaser r v, reference r v]."""
+    n = max(1, int(math.ceil(duration_s / h_max_s - 1e-9)))
+    h = duration_s / n
+    y = y0.copy()
+    k1 = np.empty(12)
+    k2 = np.empty(12)
+    k3 = np.empty(12)
+    k4 = np.empty(12)
+    tmp = np.empty(12)
+    for _ in range(n):
+        _rhs(y, k1, a_hill_m_s2, params, table, corotating)
+        for j in range(12):
+            tmp[j] = y[j] + 0.5 * h * k1[j]
+        _rhs(tmp, k2, a_hill_m_s2, params, table, corotating)
+        for j in range(12):
+            tmp[j] = y[j] + 0.5 * h * k2[j]
+        _rhs(tmp, k3, a_hill_m_s2, params, table, corotating)
+        for j in range(12):
+            tmp[j] = y[j] + h * k3[j]
+        _rhs(tmp, k4, a_hill_m_s2, params, table, corotating)
+        for j in range(12):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    return y
+
+
+def pack_force_model(force_model):
+    """Flatten a LeoForceModel into the (params, table, corotating) arguments of :func:`rk4_pair`."""
+    from .force_model import REFERENCE_MODELS
+    e = force_model.earth
+    j2_ref, drag_ref = REFERENCE_MODELS[force_model.reference_model]
+    params = np.array([e.mu_m3_s2, e.r_eq_m, e.j2, e.omega_rad_s, force_model.ballistic_m2_kg,
+                       j2_ref, drag_ref])
+    return params, np.ascontiguousarray(force_model.atmosphere.table_km, dtype=float), bool(force_model.corotating)
