@@ -22,7 +22,8 @@ initial_state_hill:           # chaser relative to the reference, Hill frame (x 
   velocity_m_s: [0.0, 0.0, 0.0]
 simulation:
   duration_s: 22800.0         # about 4 orbits of 5677 s
-  control_dt_s: 30.0          # controller sample time (ZOH); the paper gives none; see docs/leo_model.md
+  control_dt_s: 60.0          # controller sample time (ZOH). The paper gives none: 60 s is the shortest
+                              # at which its Np = 10 horizon (600 s) converges; 10 s and 30 s diverge (docs/leo_model.md)
   plant_step_s: 1.0           # RK4 substep of the truth model
   integrator: rk4             # rk4 (lockstep, deterministic) | dop853 (adaptive reference)
 thrusters:
