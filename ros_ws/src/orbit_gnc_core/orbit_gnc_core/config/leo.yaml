@@ -44,7 +44,7 @@ controller:
       eps_abs: 1.0e-6
       eps_rel: 1.0e-6
       max_iter: 10000
-      polish: true
+      polishing: true
   lqr:
     feedforward: false        # the paper's LQR has no disturbance feed-forward
   pd:

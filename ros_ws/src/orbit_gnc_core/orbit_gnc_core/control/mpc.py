@@ -29,7 +29,7 @@ from .prediction import condensed_prediction
 
 M_PER_KM = 1000.0
 ACCEPTED = {'solved', 'solved inaccurate'}
-DEFAULT_OSQP = {'eps_abs': 1e-6, 'eps_rel': 1e-6, 'max_iter': 10000, 'polish': True}
+DEFAULT_OSQP = {'eps_abs': 1e-6, 'eps_rel': 1e-6, 'max_iter': 10000, 'polishing': True}
 
 
 class MpcController:

@@ -1,0 +1,61 @@
+"""The experiment's qualitative results (issue 2), on a shortened run."""
+import json
+
+import numpy as np
+import pytest
+
+from orbit_gnc_core.experiments.leo import run_experiment, write_outputs
+from orbit_gnc_core.scenario import deep_merge, load_scenario
+
+LIMIT_N = 0.2
+
+
+@pytest.fixture(scope='module')
+def results(tmp_path_factory):
+    sc = deep_merge(load_scenario('leo_mpc'), {'simulation': {'duration_s': 9000.0}})
+    out = tmp_path_factory.mktemp('leo')
+    res = run_experiment(sc, sweep=False, progress=False)
+    write_outputs(out, sc, res)
+    return res, out
+
+
+def test_mpc_respects_thrust_limit_and_radial_bound(results):
+    mpc = results[0]['runs']['mpc']
+    assert mpc['peak_force_N'] <= LIMIT_N + 1e-12
+    assert mpc['thrust_violation_N'] == 0.0
+    assert mpc['min_radial_m'] >= -1.0
+    assert mpc['settle_time_s'] is not None
+
+
+def test_unsaturated_lqr_exceeds_the_limit(results):
+    lqr = results[0]['runs']['lqr']
+    assert lqr['peak_force_N'] > LIMIT_N
+    assert lqr['thrust_violation_N'] > 0.0
+
+
+def test_uncontrolled_drifts_away(results):
+    assert results[0]['runs']['uncontrolled']['final_position_error_m'] > 10_000.0
+
+
+def test_settling_never_beats_the_physical_bound(results):
+    res = results[0]
+    bound = res['bounds']['min_time_s']
+    assert 1414.0 <= bound
+    for name, run in res['runs'].items():
+        if run['settle_time_s'] is not None and run['controller'] in ('mpc', 'lqr_saturated'):
+            assert run['settle_time_s'] >= bound - 60.0, name
+    assert res['runs']['mpc']['delta_v_m_s'] >= res['bounds']['min_delta_v_m_s'] * 0.999
+
+
+def test_outputs_written(results):
+    res, out = results
+    data = json.loads((out / 'results.json').read_text())
+    expected = {'uncontrolled', 'mpc', 'lqr', 'lqr_saturated', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20'}
+    assert expected <= set(data['runs'])
+    for key in ('settle_time_s', 'peak_force_N', 'delta_v_m_s', 'min_radial_m', 'thrust_violation_N',
+                'keep_delta_v_m_s_per_orbit'):
+        assert key in data['runs']['mpc']
+    assert np.isfinite(data['runs']['mpc']['solve_ms_median']) and 'solve_ms_p99' in data['runs']['mpc']
+    assert {'min_time_s', 'min_delta_v_m_s'} <= set(data['bounds'])
+    assert (out / 'report.md').read_text().count('does not hold') >= 1
+    assert len(list(out.glob('fig*.png'))) >= 7

@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from orbit_gnc_core.leo.disturbance import DisturbanceModel
+from orbit_gnc_core.leo.plant import LeoPlant
+from orbit_gnc_core.scenario import deep_merge, load_scenario
+from orbit_gnc_core.validation import ParameterError
+
+SC = load_scenario('leo_mpc')
+
+
+@pytest.mark.parametrize('reference_model', ['keplerian', 'j2', 'j2_drag'])
+def test_compiled_rk4_equals_numpy_rk4(reference_model):
+    sc = deep_merge(SC, {'reference_model': reference_model})
+    fast = LeoPlant.from_scenario(sc)
+    slow = LeoPlant.from_scenario(deep_merge(sc, {'simulation': {'integrator': 'rk4_numpy'}}))
+    for u in ([0.1, -0.2, 0.05], [0.0, 0.0, 0.0]):
+        fast.step(u, 60.0)
+        slow.step(u, 60.0)
+    np.testing.assert_allclose(fast.relative_state_hill(), slow.relative_state_hill(), rtol=1e-10, atol=1e-8)
+
+
+def test_rk4_close_to_dop853_over_an_orbit():
+    rk4 = LeoPlant.from_scenario(SC)
+    ref = LeoPlant.from_scenario(deep_merge(SC, {'simulation': {'integrator': 'dop853'}}))
+    for _ in range(95):
+        rk4.step([0.05, 0.05, 0.0], 60.0)
+        ref.step([0.05, 0.05, 0.0], 60.0)
+    assert np.linalg.norm(rk4.relative_state_hill()[:3] - ref.relative_state_hill()[:3]) < 0.01
+
+
+def test_initial_relative_state_is_the_scenario_one():
+    np.testing.assert_allclose(LeoPlant.from_scenario(SC).relative_state_hill(),
+                               [1000, 1000, 1000, 0, 0, 0], atol=1e-8)
+
+
+def test_plant_saturates_and_rejects_non_finite_thrust():
+    plant = LeoPlant.from_scenario(SC)
+    np.testing.assert_array_equal(plant.step([5.0, -5.0, 0.1], 1.0), [0.2, -0.2, 0.1])
+    np.testing.assert_array_equal(plant.step([np.nan, 0.1, 0.1], 1.0), [0.0, 0.0, 0.0])
+
+
+def test_reference_model_sets_the_disturbance_level():
+    # Keplerian reference: the full J2 differential ~1e-2 m/s^2, above what 0.2 N gives 100 kg.
+    kep = LeoPlant.from_scenario(deep_merge(SC, {'reference_model': 'keplerian'})).disturbance_hill()
+    j2 = LeoPlant.from_scenario(SC).disturbance_hill()
+    assert np.linalg.norm(kep) > 5 * 0.2 / 100.0
+    assert np.linalg.norm(j2) < 1e-4
+
+
+def test_controller_disturbance_model_equals_plant_truth():
+    plant = LeoPlant.from_scenario(SC)
+    plant.step([0.1, 0.0, 0.0], 300.0)
+    r_ref, v_ref = plant.reference_eci()
+    est = DisturbanceModel.from_scenario(SC).hill_accel(r_ref, v_ref, plant.relative_state_hill())
+    np.testing.assert_allclose(est, plant.disturbance_hill(), rtol=1e-6, atol=1e-12)
+
+
+def test_invalid_scenario_values_are_refused():
+    with pytest.raises(ParameterError, match=r'spacecraft.mass_kg=0.0 is invalid: must be > 0'):
+        LeoPlant.from_scenario(deep_merge(SC, {'spacecraft': {'mass_kg': 0.0}}))
+    with pytest.raises(ParameterError, match='reference_model'):
+        LeoPlant.from_scenario(deep_merge(SC, {'reference_model': 'newtonian'}))
