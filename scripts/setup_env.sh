@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Create .venv in the repository root and install every pinned dependency and both packages.
+# Idempotent: a second run only checks. Used by scripts/bootstrap.sh and scripts/test.sh.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+py="${PYTHON:-python3}"
+stamp=.venv/.orbit_gnc_installed
+want="$(cat requirements.txt ros_ws/src/*/setup.py | sha256sum | cut -c1-16)"
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+  exit 0
+fi
+echo "[setup] creating .venv with $($py --version 2>&1)"
+[ -x .venv/bin/python ] || "$py" -m venv .venv
+echo "[setup] installing pinned requirements (requirements.txt)"
+.venv/bin/python -m pip install --quiet -r requirements.txt
+echo "[setup] installing orbit_gnc_core and orbit_gnc (editable)"
+.venv/bin/python -m pip install --quiet --no-deps -e ros_ws/src/orbit_gnc_core -e ros_ws/src/orbit_gnc
+echo "$want" > "$stamp"
+echo "[setup] done: $(.venv/bin/python -c 'import rclpy, osqp, numpy; print("rclpy ok, osqp", osqp.__version__, "numpy", numpy.__version__)')"
