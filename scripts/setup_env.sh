@@ -6,14 +6,14 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 py="${PYTHON:-python3}"
 stamp=.venv/.orbit_gnc_installed
-want="$(cat requirements.txt ros_ws/src/*/setup.py | sha256sum | cut -c1-16)"
+want="$(cat requirements.txt requirements.lock ros_ws/src/*/setup.py | sha256sum | cut -c1-16)"
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   exit 0
 fi
 echo "[setup] creating .venv with $($py --version 2>&1)"
 [ -x .venv/bin/python ] || "$py" -m venv .venv
 echo "[setup] installing pinned requirements (requirements.txt)"
-.venv/bin/python -m pip install --quiet -r requirements.txt
+.venv/bin/python -m pip install --quiet -r requirements.txt -c requirements.lock
 echo "[setup] installing orbit_gnc_core and orbit_gnc (editable)"
 .venv/bin/python -m pip install --quiet --no-deps -e ros_ws/src/orbit_gnc_core -e ros_ws/src/orbit_gnc
 echo "$want" > "$stamp"
