@@ -113,11 +113,21 @@ def _run_metrics(sc, case, kind, traj) -> dict:
         m['solve_ms_median'] = float(np.median(solve))
         m['solve_ms_p99'] = float(np.percentile(solve, 99))
         m['horizon'] = {'np': case['controller']['mpc']['np'], 'nc': case['controller']['mpc']['nc']}
+        m['output_bound_violation_m'] = output_bound_violation_m(traj.x_hill, case['controller']['mpc'])
+        m['min_position_m'] = traj.x_hill[:, :3].min(axis=0).tolist()
         statuses, counts = np.unique([i.get('solver_status', '') for i in traj.info], return_counts=True)
         m['osqp_status_counts'] = {str(s): int(c) for s, c in zip(statuses, counts)}
         fb, fcounts = np.unique(traj.status, return_counts=True)
         m['command_status_counts'] = {str(s): int(c) for s, c in zip(fb, fcounts)}
     return m
+
+
+def output_bound_violation_m(x_hill, mpc_cfg) -> float:
+    """Largest excursion [m] of any position outside eq 17's bounds (0 when all are kept)."""
+    lo = np.array([-np.inf if v is None else v for v in mpc_cfg['output_min_m']])
+    hi = np.array([np.inf if v is None else v for v in mpc_cfg['output_max_m']])
+    pos = np.asarray(x_hill)[:, :3]
+    return float(max(0.0, np.max(lo - pos), np.max(pos - hi)))
 
 
 def physical_bounds(sc: dict, runs: dict) -> dict:

@@ -37,8 +37,10 @@ def _claims(results):
          f"measured {_fmt(mpc['peak_force_N'], ' N')}: with Q/R as printed the input weight is negligible and the MPC "
          'rides the 0.2 N limit while the error is large.'),
         ('dx never goes negative under MPC',
-         f"min dx = {_fmt(mpc['min_radial_m'], ' m')} (bound violations, if any, come from the soft-constraint fallback; "
-         f"command statuses {mpc.get('command_status_counts')})."),
+         f"min dx = {_fmt(mpc['min_radial_m'], ' m')}; largest excursion outside eq 17's bounds on any axis "
+         f"{_fmt(mpc['output_bound_violation_m'], ' m')} (min position per axis {[round(v, 1) for v in mpc['min_position_m']]} m). "
+         f"From +1 km on every axis the three lower bounds cannot all be kept with 0.2 N: the QP turns infeasible and "
+         f"the soft-constraint fallback lets y or z dip below 0 (command statuses {mpc.get('command_status_counts')})."),
         ('without control the satellite drifts away',
          f"holds: final error {_fmt(runs['uncontrolled']['final_position_error_m'], ' m')} after the run."),
         ('longer horizons shorten settling and lower the force',
