@@ -1,0 +1,1 @@
+"""Process-level graph tools: free ROS_DOMAIN_ID, discovery defaults, launcher."""

@@ -1,0 +1,83 @@
+"""attitude_pd_node: attitude controller. Odometry (attitude) in, WrenchStamped torque out.
+
+The law is the core's quaternion-error PD
+(``orbit_gnc_core.attitude.quaternion_pd``) until paper 001's PD (eq 28-29)
+lands in the core. The commanded attitude is a parameter; gains, limits and
+the command may change at run time (used from the next state on).
+"""
+from __future__ import annotations
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from orbit_gnc.ros import topics as T
+from orbit_gnc.ros.conversions import odometry_attitude, set_vector3, stamp_to_ns
+from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
+from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
+from orbit_gnc.ros.spin import run
+from orbit_gnc.ros.startup import load_scenario_param
+
+
+def param_specs(sc: dict) -> list[ParamSpec]:
+    att = sc.get('attitude', {}).get('controller', {})
+    return [
+        ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True),
+        ParamSpec('q_cmd', [float(x) for x in att.get('q_cmd', [0.0, 0.0, 0.0, 1.0])],
+                  'commanded attitude quaternion (x, y, z, w), body from ECI', lo=-1.0, hi=1.0, length=4),
+        ParamSpec('kp_N_m', [float(x) for x in att.get('kp_N_m', [0.05] * 3)],
+                  'proportional gain [N m per unit quaternion error]', lo=0.0, hi=1.0e6, length=3),
+        ParamSpec('kd_N_m_s', [float(x) for x in att.get('kd_N_m_s', [0.5] * 3)],
+                  'derivative gain [N m s/rad]', lo=0.0, hi=1.0e6, length=3),
+        ParamSpec('torque_max_N_m', [float(x) for x in att.get('torque_max_N_m', [0.01] * 3)],
+                  'per-axis torque limit [N m]', lo=0.0, hi=1.0e3, length=3),
+    ]
+
+
+class AttitudePdNode(Node):
+    """Thin adapter around QuaternionPdController."""
+
+    def __init__(self):
+        super().__init__('attitude_pd_node')
+        self.sc = load_scenario_param(self)
+        self.params = ParameterTable(self, param_specs(self.sc), on_change=self._on_param)
+        self.params.declare()
+        self.law = self._build()
+        self.dirty = False
+        self.last_stamp_ns = None
+        self.cmd = WrenchStamped()
+        self.cmd.header.frame_id = T.FRAME_BODY
+        self.pub = self.create_publisher(WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
+        self.sub = self.create_subscription(Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
+
+    def _build(self):
+        from orbit_gnc_core.attitude.quaternion_pd import QuaternionPdController
+
+        p = self.params.values
+        try:
+            return QuaternionPdController(p['kp_N_m'], p['kd_N_m_s'], p['torque_max_N_m'], p['q_cmd'])
+        except ValueError as exc:
+            raise StartupParameterError(f'attitude_pd_node: {exc}')
+
+    def _on_param(self, name, value):
+        self.dirty = True
+
+    def _on_attitude(self, msg: Odometry) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if stamp_ns != self.last_stamp_ns:  # a resent state is answered with the same torque
+            if self.dirty:
+                self.dirty = False
+                self.law = self._build()
+            q, omega = odometry_attitude(msg)
+            set_vector3(self.cmd.wrench.torque, self.law.command(q, omega))
+            self.cmd.header.stamp = msg.header.stamp
+            self.last_stamp_ns = stamp_ns
+        self.pub.publish(self.cmd)
+
+
+def main(args=None) -> int:
+    return run(AttitudePdNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,198 @@
+"""orbit_mpc_node: position controller (MPC, LQR or PD from the core) as a ROS node.
+
+Subscribes the relative state (nav_msgs/Odometry, Hill frame) and, when the
+law uses disturbance feed-forward, the reference ECI state (the controller's
+own J2 + drag model needs the reference ephemeris, as in the core's
+``run_closed_loop``); the two are paired by stamp. It answers each
+state with one thrust command (geometry_msgs/WrenchStamped, frame ``hill``)
+stamped with the state's stamp, and reports the solver on /diagnostics.
+A state received twice (the plant resends when a sample may have been lost)
+is answered from a cache, so the controller's internal state (warm start,
+shifted plan) advances exactly once per step and runs stay deterministic.
+"""
+from __future__ import annotations
+
+import time
+from collections import Counter, deque
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from orbit_gnc.ros import diagnostics as diag
+from orbit_gnc.ros import topics as T
+from orbit_gnc.ros.conversions import odometry_pv, set_vector3, stamp_to_ns
+from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
+from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from orbit_gnc.ros.spin import run
+from orbit_gnc.ros.startup import load_scenario_param
+
+KINDS = ('mpc', 'lqr', 'lqr_saturated', 'pd')
+# Node parameter -> scenario key it overrides (the core reads the scenario).
+SCENARIO_KEYS = {
+    'q': 'controller.mpc.q', 'r': 'controller.mpc.r',
+    'np': 'controller.mpc.np', 'nc': 'controller.mpc.nc',
+    'max_force_N': 'thrusters.max_force_N',
+    'kp_N_per_m': 'controller.pd.kp_N_per_m', 'kd_N_s_per_m': 'controller.pd.kd_N_s_per_m',
+}
+
+
+def param_specs(sc: dict) -> list[ParamSpec]:
+    c = sc['controller']
+    mpc, pd = c.get('mpc', {}), c.get('pd', {})
+    return [
+        ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True),
+        ParamSpec('controller', c.get('kind', 'mpc'), 'position control law', choices=KINDS,
+                  read_only=True),
+        ParamSpec('q', [float(x) for x in mpc.get('q', [1.0] * 3)],
+                  'output (position) weight, diagonal [1/m^2]', lo=0.0, hi=1.0e12, length=3),
+        ParamSpec('r', [float(x) for x in mpc.get('r', [1.0] * 3)],
+                  'input weight, diagonal [1/N^2]', lo=1.0e-12, hi=1.0e12, length=3),
+        ParamSpec('np', int(mpc.get('np', 10)), 'MPC prediction horizon [steps]', lo=1, hi=2000,
+                  read_only=True),
+        ParamSpec('nc', int(mpc.get('nc', 4)), 'MPC control horizon [steps], <= np', lo=1, hi=2000,
+                  read_only=True),
+        ParamSpec('max_force_N', [float(x) for x in sc['thrusters']['max_force_N']],
+                  'per-axis thrust bound of the controller [N]', lo=0.0, hi=1.0e4, length=3),
+        ParamSpec('kp_N_per_m', [float(x) for x in pd.get('kp_N_per_m', [0.0] * 3)],
+                  'PD proportional gain [N/m]', lo=0.0, hi=1.0e6, length=3),
+        ParamSpec('kd_N_s_per_m', [float(x) for x in pd.get('kd_N_s_per_m', [0.0] * 3)],
+                  'PD derivative gain [N s/m]', lo=0.0, hi=1.0e6, length=3),
+        ParamSpec('diagnostics_period_s', 1.0, 'wall-clock period of /diagnostics [s]',
+                  lo=0.01, hi=3600.0, read_only=True),
+    ]
+
+
+class OrbitMpcNode(Node):
+    """Thin adapter: Odometry in, ``controller.command`` of the core, WrenchStamped out."""
+
+    def __init__(self):
+        super().__init__('orbit_mpc_node')
+        self.base_sc = load_scenario_param(self)
+        self.params = ParameterTable(self, param_specs(self.base_sc), on_change=self._on_param)
+        self.params.declare()
+        try:
+            self.controller = self._build()
+        except ValueError as exc:  # the core's one-line ParameterError
+            raise StartupParameterError(f'orbit_mpc_node: {exc}')
+        self.dirty = False
+        self.last_stamp_ns = None
+        self.cmd = WrenchStamped()
+        self.cmd.header.frame_id = T.FRAME_HILL
+        self.status_counts = Counter()
+        self.solve_ms = deque(maxlen=500)
+        self.last_info = {}
+        self.steps = 0
+        self.duplicates = 0
+        self.rebuild_note = ''
+        self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
+        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.sub = self.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
+        # Feed-forward needs the reference ephemeris; without it one message less per step.
+        self.dist_model = None
+        self.pending = {}  # stamp_ns -> {'x': ..., 'ref': ...}
+        if getattr(self.controller, 'feedforward', False):
+            from orbit_gnc_core.leo.disturbance import DisturbanceModel
+            self.dist_model = DisturbanceModel.from_scenario(self.base_sc)
+            self.sub_ref = self.create_subscription(Odometry, T.REFERENCE_ECI, self._on_reference,
+                                                    STATE_QOS)
+        self.create_timer(self.params.values['diagnostics_period_s'], self._publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"controller {self.params.values['controller']} ready")
+
+    def _scenario(self) -> dict:
+        from orbit_gnc_core.scenario import set_dotted
+
+        sc = self.base_sc
+        for name, key in SCENARIO_KEYS.items():
+            sc = set_dotted(sc, key, self.params.values[name])
+        return sc
+
+    def _build(self):
+        from orbit_gnc_core.control.factory import make_position_controller
+
+        return make_position_controller(self._scenario(), self.params.values['controller'])
+
+    def _on_param(self, name, value):
+        # Weights and limits: the controller is rebuilt (set up once) before the next step.
+        self.dirty = True
+
+    def _on_reference(self, msg: Odometry) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:
+            return
+        self._pair(stamp_ns, 'ref', odometry_pv(msg), msg.header.stamp)
+
+    def _on_state(self, msg: Odometry) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if stamp_ns == self.last_stamp_ns:
+            self.duplicates += 1
+            self.pub.publish(self.cmd)
+            return
+        if self.last_stamp_ns is not None and stamp_ns < self.last_stamp_ns:
+            return  # an old state: the plant has moved on
+        x = odometry_pv(msg)
+        if self.dist_model is None:
+            self._command(stamp_ns, msg.header.stamp, x, None)
+        else:
+            self._pair(stamp_ns, 'x', x, msg.header.stamp)
+
+    def _pair(self, stamp_ns, key, value, stamp) -> None:
+        """Keep the two halves of step k until both are in (DDS orders per topic only)."""
+        entry = self.pending.setdefault(stamp_ns, {})
+        entry[key] = value
+        if 'x' in entry and 'ref' in entry:
+            for old in [k for k in self.pending if k <= stamp_ns]:
+                del self.pending[old]
+            ref = entry['ref']
+            a_dist = self.dist_model.hill_accel(ref[:3], ref[3:], entry['x'])
+            self._command(stamp_ns, stamp, entry['x'], a_dist)
+        elif len(self.pending) > 64:  # a lost half never completes; forget the oldest
+            del self.pending[min(self.pending)]
+
+    def _command(self, stamp_ns, stamp, x, a_dist) -> None:
+        if self.dirty:
+            self.dirty = False
+            try:
+                self.controller = self._build()
+                self.rebuild_note = 'rebuilt with new parameters'
+            except ValueError as exc:
+                self.rebuild_note = f'rebuild refused, kept previous: {exc}'
+                self.get_logger().error(self.rebuild_note)
+        t0 = time.perf_counter()
+        out = self.controller.command(stamp_ns * 1e-9, x, a_dist)
+        self.solve_ms.append((time.perf_counter() - t0) * 1e3)
+        self.cmd.header.stamp = stamp
+        set_vector3(self.cmd.wrench.force, out.u_hill_N)
+        self.pub.publish(self.cmd)
+        self.last_stamp_ns = stamp_ns
+        self.steps += 1
+        self.status_counts[out.status] += 1
+        self.last_info = out.info
+
+    def _publish_diagnostics(self) -> None:
+        values = {'controller': self.params.values['controller'], 'steps': self.steps,
+                  'duplicate_states': self.duplicates}
+        if self.solve_ms:
+            ms = np.asarray(self.solve_ms)
+            values.update(step_ms_median=float(np.median(ms)), step_ms_p99=float(np.percentile(ms, 99)))
+        values.update({f'status_{k}': v for k, v in sorted(self.status_counts.items())})
+        for k, v in self.last_info.items():
+            if isinstance(v, (int, float, str, bool, np.integer, np.floating)):
+                values[k] = v
+        fallbacks = sum(v for k, v in self.status_counts.items() if k != 'ok')
+        values['fallbacks'] = fallbacks
+        level = diag.WARN if (fallbacks and self.status_counts.get('ok', 0) == 0) else diag.OK
+        message = self.rebuild_note or (f'{fallbacks} non-nominal steps' if fallbacks else 'nominal')
+        self.pub_diag.publish(diag.array(self.get_clock().now().to_msg(), [
+            diag.status('orbit_mpc_node: controller', level, message, values, 'orbit_mpc_node')]))
+
+
+def main(args=None) -> int:
+    return run(OrbitMpcNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,349 @@
+"""orbit_sim_node: the plant. Owns simulated time, publishes /clock and the states.
+
+A thin adapter around ``orbit_gnc_core.leo.plant.LeoPlant``: parameters in,
+core object, messages out. Stepping is lockstep (default; see
+``orbit_gnc.ros.lockstep``) or real time (wall-clock timer at ``rate_factor``,
+zero-order hold on the latest command, coast on a stale one).
+"""
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import AccelStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from orbit_gnc.ros import diagnostics as diag
+from orbit_gnc.ros import topics as T
+from orbit_gnc.ros.commands import CommandChecker
+from orbit_gnc.ros.conversions import fill_odometry_attitude, fill_odometry_pv, ns_to_stamp, \
+    seconds_to_ns, set_vector3
+from orbit_gnc.ros.lockstep import LockstepGate
+from orbit_gnc.ros.params import ParamSpec, ParameterTable
+from orbit_gnc.ros.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from orbit_gnc.ros.spin import run
+from orbit_gnc.ros.startup import load_scenario_param
+
+# Which topic each controller kind reads and which command it answers with.
+CONTROLLERS = {
+    'position': dict(cmd_topic=T.THRUST_CMD, frame=T.FRAME_HILL, field='force'),
+    'attitude': dict(cmd_topic=T.TORQUE_CMD, frame=T.FRAME_BODY, field='torque'),
+}
+
+
+def param_specs(sc: dict) -> list[ParamSpec]:
+    sim = sc['simulation']
+    dt = float(sim['control_dt_s'])
+    ctrl = ['position'] + (['attitude'] if 'attitude' in sc else [])
+    return [
+        ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True),
+        ParamSpec('mode', 'lockstep', 'lockstep: wait for every controller each step; '
+                  'realtime: wall-clock timer with zero-order hold', choices=('lockstep', 'realtime'),
+                  read_only=True),
+        ParamSpec('rate_factor', 1.0, 'realtime mode: simulated seconds per wall second',
+                  lo=0.01, hi=100000.0),
+        ParamSpec('duration_s', float(sim['duration_s']), 'simulated run length [s]',
+                  lo=0.0, hi=1.0e8, read_only=True),
+        ParamSpec('control_dt_s', dt, 'control step (ZOH) [s]', lo=1.0e-3, hi=3600.0, read_only=True),
+        ParamSpec('max_force_N', [float(f) for f in sc['thrusters']['max_force_N']],
+                  'per-axis thrust limit applied by the plant [N], Hill axes', lo=0.0, hi=1.0e4, length=3),
+        ParamSpec('controllers', ctrl, 'controllers the plant waits for each lockstep step',
+                  choices=tuple(CONTROLLERS), read_only=True),
+        ParamSpec('command_timeout_s', 5.0, 'lockstep: wall-clock wait for a command before the '
+                  'plant coasts and declares the controller lost [s]', lo=1.0e-3, hi=600.0),
+        ParamSpec('lost_wait_s', 0.2, 'lockstep: wall-clock wait per step for a lost controller [s]',
+                  lo=0.0, hi=600.0),
+        ParamSpec('resend_period_s', 0.5, 'lockstep: wall-clock wait before the state is sent once '
+                  'more (first samples may be lost while endpoints match) [s]', lo=1.0e-3, hi=600.0),
+        ParamSpec('stale_timeout_s', 2.0 * dt, 'realtime: a command older than this (sim time) '
+                  'is dropped and the plant coasts [s]', lo=0.0, hi=1.0e6),
+        ParamSpec('wait_for_subscribers', 0, 'extra subscribers of the relative state (e.g. the '
+                  'recorder) to wait for before the first step', lo=0, hi=64, read_only=True),
+        ParamSpec('discovery_timeout_s', 60.0, 'give up if the graph is not complete after this [s]',
+                  lo=0.1, hi=3600.0, read_only=True),
+        ParamSpec('publish_chaser_eci', True, 'publish /orbit/chaser_eci (the reference ECI state '
+                  'is always published: feed-forward controllers need it)'),
+        ParamSpec('publish_disturbance', True, 'publish /orbit/disturbance_accel'),
+        ParamSpec('diagnostics_period_s', 1.0, 'wall-clock period of /diagnostics [s]',
+                  lo=0.01, hi=3600.0, read_only=True),
+        ParamSpec('result_path', '', 'if set, write the trajectory (JSON) there at the end',
+                  read_only=True),
+    ]
+
+
+class OrbitSimNode(Node):
+    """The plant node (see module docstring)."""
+
+    def __init__(self):
+        super().__init__('orbit_sim_node')
+        from orbit_gnc_core.leo.plant import LeoPlant
+
+        self.sc = load_scenario_param(self)
+        self.params = ParameterTable(self, param_specs(self.sc), on_change=self._on_param)
+        p = self.params.declare()
+        self.plant = LeoPlant.from_scenario(self.sc)
+        self.plant.max_force_N = np.array(p['max_force_N'])
+        self.dt_s = p['control_dt_s']
+        self.n_steps = int(round(p['duration_s'] / self.dt_s))
+        self.k = 0
+        self.controllers = list(p['controllers'])
+        self.done_future = Future()
+        self.exit_code = 0
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+
+        self.pub_clock = self.create_publisher(ClockMsg, T.CLOCK, CLOCK_QOS)
+        self.pub_rel = self.create_publisher(Odometry, T.RELATIVE_STATE, STATE_QOS)
+        self.pub_att = self.create_publisher(Odometry, T.ATTITUDE, STATE_QOS)
+        self.pub_chaser = self.create_publisher(Odometry, T.CHASER_ECI, STATE_QOS)
+        self.pub_ref = self.create_publisher(Odometry, T.REFERENCE_ECI, STATE_QOS)
+        self.pub_dist = self.create_publisher(AccelStamped, T.DISTURBANCE, STATE_QOS)
+        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        # Messages are allocated once and refilled: construction costs ~10 us each.
+        self.msg_rel = self._odom(T.FRAME_HILL, T.FRAME_CHASER)
+        self.msg_att = self._odom(T.FRAME_ECI, 'body')
+        self.msg_att.pose.pose.orientation.w = 1.0
+        self.msg_chaser = self._odom(T.FRAME_ECI, T.FRAME_CHASER)
+        self.msg_ref = self._odom(T.FRAME_ECI, T.FRAME_REFERENCE)
+        self.msg_dist = AccelStamped()
+        self.msg_dist.header.frame_id = T.FRAME_HILL
+        self.msg_clock = ClockMsg()
+
+        self.checkers = {}
+        self.subs = {}
+        self.latest = {}  # realtime: name -> (stamp_ns, vector)
+        for name in self.controllers:
+            spec = CONTROLLERS[name]
+            self.checkers[name] = CommandChecker(spec['frame'], spec['field'])
+            self.subs[name] = self.create_subscription(
+                WrenchStamped, spec['cmd_topic'], lambda m, n=name: self._on_command(n, m), COMMAND_QOS)
+        self.gate = LockstepGate(self.controllers, p['command_timeout_s'], p['lost_wait_s'],
+                                 p['resend_period_s'])
+
+        self.t_log = [0.0]
+        self.x_log = [self.plant.relative_state_hill().tolist()]
+        self.u_log = []
+        self.tick_wall_s = []
+        self.coast_steps = 0
+        self.started = False
+        self.start_wall_s = self._now()
+        self.warn = ''
+        self.poll_timer = self.create_timer(0.02, self._poll, clock=self.wall)
+        self.diag_timer = self.create_timer(p['diagnostics_period_s'], self._publish_diagnostics,
+                                            clock=self.wall)
+        self.step_timer = None
+        self.get_logger().info(
+            f"scenario {self.sc['name']}: {self.n_steps} steps of {self.dt_s:g} s, mode {p['mode']}, "
+            f"controllers {self.controllers}")
+
+    # -- helpers ------------------------------------------------------------
+    @staticmethod
+    def _odom(frame, child):
+        m = Odometry()
+        m.header.frame_id = frame
+        m.child_frame_id = child
+        return m
+
+    def _now(self) -> float:
+        return self.wall.now().nanoseconds * 1e-9
+
+    def _on_param(self, name, value):
+        # Allowed run-time changes are read on the next step.
+        if name == 'max_force_N':
+            self.plant.max_force_N = np.array(value)
+        elif name in ('command_timeout_s', 'lost_wait_s', 'resend_period_s'):
+            setattr(self.gate, {'command_timeout_s': 'timeout_s'}.get(name, name), value)
+        elif name == 'rate_factor' and self.step_timer is not None:
+            self.step_timer.timer_period_ns = int(self.dt_s / value * 1e9)
+
+    def _graph_ready(self) -> bool:
+        """All named controllers matched both ways, plus any extra subscribers (recorder)."""
+        for name in self.controllers:
+            if self.subs[name].get_publisher_count() < 1:
+                return False
+        reads_rel = sum(1 for c in self.controllers if c == 'position')
+        if self.pub_rel.get_subscription_count() < reads_rel + self.params.values['wait_for_subscribers']:
+            return False
+        # Every reader the graph shows on the lockstep topics must be matched
+        # (a feed-forward controller also reads the reference ephemeris).
+        for pub, topic in ((self.pub_rel, T.RELATIVE_STATE), (self.pub_ref, T.REFERENCE_ECI)):
+            if pub.get_subscription_count() < self.count_subscribers(topic):
+                return False
+        return 'attitude' not in self.controllers or self.pub_att.get_subscription_count() >= 1
+
+    # -- publishing ---------------------------------------------------------
+    def _publish_state(self, essential_only: bool = False) -> None:
+        t_ns = seconds_to_ns(self.plant.t_s)
+        if not essential_only:
+            ns_to_stamp(t_ns, self.msg_clock.clock)
+            self.pub_clock.publish(self.msg_clock)
+            p = self.params.values
+            if p['publish_chaser_eci']:
+                r, v = self.plant.chaser_eci()
+                fill_odometry_pv(self.msg_chaser, r, v, t_ns)
+                self.pub_chaser.publish(self.msg_chaser)
+            if p['publish_disturbance']:
+                ns_to_stamp(t_ns, self.msg_dist.header.stamp)
+                set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_hill())
+                self.pub_dist.publish(self.msg_dist)
+            # The LEO core has no attitude model: attitude is held (identity, at rest).
+            fill_odometry_attitude(self.msg_att, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), t_ns)
+            self.pub_att.publish(self.msg_att)
+        r, v = self.plant.reference_eci()
+        fill_odometry_pv(self.msg_ref, r, v, t_ns)
+        self.pub_ref.publish(self.msg_ref)
+        x = self.x_log[-1]
+        fill_odometry_pv(self.msg_rel, x[:3], x[3:], t_ns)
+        # The relative state goes last: it is what triggers the controllers.
+        self.pub_rel.publish(self.msg_rel)
+
+    def _publish_diagnostics(self) -> None:
+        values = {'step': self.k, 't_s': self.plant.t_s, 'coast_steps': self.coast_steps,
+                  'timeouts': self.gate.timeouts, 'recoveries': self.gate.recoveries,
+                  'lost_controllers': ','.join(sorted(self.gate.lost)) or 'none',
+                  'applied_thrust_N': ' '.join(f'{u:.6g}' for u in self.plant.last_applied_N)}
+        for name, chk in self.checkers.items():
+            values.update({f'{name}_{k}': v for k, v in chk.counts().items()})
+        rejected = sum(sum(c.rejected.values()) for c in self.checkers.values())
+        level = diag.WARN if (self.gate.lost or self.warn) else diag.OK
+        message = self.warn or (f'{rejected} commands rejected' if rejected else 'nominal')
+        if self.gate.lost:
+            message = f"controller lost: {','.join(sorted(self.gate.lost))}; coasting"
+        self.pub_diag.publish(diag.array(ns_to_stamp(seconds_to_ns(self.plant.t_s)), [
+            diag.status('orbit_sim_node: plant', level, message, values, 'orbit_sim_node')]))
+
+    # -- stepping -----------------------------------------------------------
+    def _poll(self) -> None:
+        now = self._now()
+        if not self.started:
+            if self._graph_ready():
+                self._start()
+            elif now - self.start_wall_s > self.params.values['discovery_timeout_s']:
+                self.get_logger().error('graph incomplete: controllers not discovered; giving up')
+                self.exit_code = 3
+                self._finish_run()
+            return
+        if self.step_timer is not None:
+            return
+        if self.gate.needs_resend(now):
+            self._publish_state(essential_only=True)
+        lost = self.gate.expire(now)
+        if lost:
+            self.get_logger().warn(f'no command from {lost} within the timeout: coasting', once=False,
+                                   throttle_duration_sec=5.0)
+            self._advance()
+
+    def _start(self) -> None:
+        self.started = True
+        self.get_logger().info('graph complete: stepping')
+        self._publish_state()
+        if self.params.values['mode'] == 'lockstep':
+            self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
+        else:
+            period = self.dt_s / self.params.values['rate_factor']
+            self.step_timer = self.create_timer(period, self._realtime_tick, clock=self.wall)
+
+    def _on_command(self, name: str, msg) -> None:
+        chk = self.checkers[name]
+        stamp_ns, value, reason = chk.check(msg)
+        if reason is not None:
+            self.warn = f'rejected {name} command: {reason}'
+            return
+        if self.step_timer is not None or self.params.values['mode'] == 'realtime':
+            now_ns = seconds_to_ns(self.plant.t_s)
+            if stamp_ns > now_ns:
+                chk.reject('future')
+                return
+            prev = self.latest.get(name)
+            if prev is not None and stamp_ns < prev[0]:
+                chk.reject('stale')
+                return
+            chk.accepted += 1
+            self.latest[name] = (stamp_ns, value)
+            return
+        verdict = self.gate.offer(name, stamp_ns, value)
+        if verdict != 'accepted':
+            chk.reject(verdict)
+            return
+        chk.accepted += 1
+        if self.gate.complete():
+            self._advance()
+
+    def _advance(self) -> None:
+        """Integrate one control step with the commands gathered, then publish or finish."""
+        u = self.gate.received.get('position')
+        if u is None:
+            self.coast_steps += 1
+            u = np.zeros(3)
+        self._step(u)
+        if self.k >= self.n_steps:
+            self._finish_run()
+            return
+        self._publish_state()
+        self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
+
+    def _step(self, u) -> None:
+        applied = self.plant.step(u, self.dt_s)
+        self.k += 1
+        self.u_log.append(applied.tolist())
+        self.t_log.append(self.plant.t_s)
+        self.x_log.append(self.plant.relative_state_hill().tolist())
+
+    def _realtime_tick(self) -> None:
+        self.tick_wall_s.append(self._now())
+        t_ns = seconds_to_ns(self.plant.t_s)
+        stale_ns = seconds_to_ns(self.params.values['stale_timeout_s'])
+        cmd = self.latest.get('position')
+        if cmd is None or t_ns - cmd[0] > stale_ns:
+            u = np.zeros(3)
+            self.coast_steps += 1
+            if self.started and self.k > 0:
+                self.warn = 'position command stale or missing: coasting'
+                self.get_logger().warn(self.warn, throttle_duration_sec=5.0)
+        else:
+            u = cmd[1]
+            self.warn = ''
+        self._step(u)
+        if self.k >= self.n_steps:
+            self._finish_run()
+            return
+        self._publish_state()
+
+    def _finish_run(self) -> None:
+        if self.done_future.done():
+            return
+        if self.step_timer is not None:
+            self.step_timer.cancel()
+        self._publish_diagnostics()
+        path = self.params.values['result_path']
+        if path:
+            self._write_result(path)
+        self.get_logger().info(f'run complete: {self.k} steps, t = {self.plant.t_s:g} s')
+        self.done_future.set_result(self.k)
+
+    def _write_result(self, path: str) -> None:
+        periods = np.diff(self.tick_wall_s) if len(self.tick_wall_s) > 1 else np.zeros(0)
+        result = {
+            'scenario': self.sc['name'], 'mode': self.params.values['mode'],
+            'dt_s': self.dt_s, 'steps': self.k,
+            't_s': self.t_log, 'x_hill': self.x_log, 'u_hill_N': self.u_log,
+            'coast_steps': self.coast_steps, 'timeouts': self.gate.timeouts,
+            'recoveries': self.gate.recoveries,
+            'commands': {n: c.counts() for n, c in self.checkers.items()},
+            'step_period_wall_s': periods.tolist(),
+        }
+        with open(path, 'w', encoding='utf-8') as fh:
+            json.dump(result, fh)
+
+
+def main(args=None) -> int:
+    return run(OrbitSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

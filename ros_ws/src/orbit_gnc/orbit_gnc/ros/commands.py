@@ -1,0 +1,55 @@
+"""Validation of incoming actuator commands (a plant never trusts a command).
+
+A command is rejected, and counted under its reason, when it holds NaN or
+Inf, names the wrong frame, or is stale (stamped before the step it would
+act on). Saturation is not done here: the core plant clips what it applies.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+from orbit_gnc.ros.conversions import stamp_to_ns
+
+REASONS = ('nan', 'inf', 'wrong_frame', 'stale', 'future')
+
+
+class CommandChecker:
+    """Checks WrenchStamped commands for one actuator and counts rejections.
+
+    Parameters
+    ----------
+    frame_id : the frame the command must be expressed in ('hill', 'body')
+    field : 'force' or 'torque', the part of the wrench that carries the command
+    """
+
+    def __init__(self, frame_id: str, field: str):
+        self.frame_id = frame_id
+        self.field = field
+        self.rejected = Counter({r: 0 for r in REASONS})
+        self.accepted = 0
+
+    def check(self, msg) -> tuple[int, np.ndarray | None, str | None]:
+        """Return (stamp_ns, vector or None, reason or None); stale is decided by the caller."""
+        v = getattr(msg.wrench, self.field)
+        vals = (v.x, v.y, v.z)
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        reason = None
+        if any(math.isnan(x) for x in vals):
+            reason = 'nan'
+        elif any(math.isinf(x) for x in vals):
+            reason = 'inf'
+        elif msg.header.frame_id != self.frame_id:
+            reason = 'wrong_frame'
+        if reason is not None:
+            self.rejected[reason] += 1
+            return stamp_ns, None, reason
+        return stamp_ns, np.array(vals), None
+
+    def reject(self, reason: str) -> None:
+        self.rejected[reason] += 1
+
+    def counts(self) -> dict:
+        return {'accepted': self.accepted, **{f'rejected_{k}': v for k, v in self.rejected.items()}}

@@ -1,0 +1,89 @@
+"""Lockstep bookkeeping of the plant, free of rclpy so it can be unit-tested.
+
+Protocol (docs/ros_interfaces.md): the plant publishes the state stamped t_k,
+then waits for one command stamped exactly t_k from every controller the
+scenario names; when all are in, it integrates to t_{k+1} and publishes again.
+While waiting, it resends the state once after ``resend_period_s`` (a first
+message can be lost while DDS endpoints finish matching), and after
+``timeout_s`` it gives up on a missing controller: the plant coasts on that
+actuator, reports it, and waits only ``lost_wait_s`` per step for it until it
+answers again (a restarted controller resumes control on its first answer).
+"""
+from __future__ import annotations
+
+
+class LockstepGate:
+    """Collects the commands of one step.
+
+    Parameters
+    ----------
+    controllers : names of the controllers that must answer each step
+    timeout_s, lost_wait_s, resend_period_s : wall-clock waits [s]
+    """
+
+    def __init__(self, controllers, timeout_s: float, lost_wait_s: float, resend_period_s: float):
+        self.controllers = tuple(controllers)
+        self.timeout_s = timeout_s
+        self.lost_wait_s = lost_wait_s
+        self.resend_period_s = resend_period_s
+        self.lost: set[str] = set()
+        self.pending_ns: int | None = None
+        self.received: dict = {}
+        self.sent_wall_s = 0.0
+        self.resent = False
+        self.timeouts = 0
+        self.recoveries = 0
+
+    def begin(self, stamp_ns: int, now_s: float) -> None:
+        """Start waiting for the commands answering the state stamped ``stamp_ns``."""
+        self.pending_ns = stamp_ns
+        self.received = {}
+        self.sent_wall_s = now_s
+        self.resent = False
+
+    def offer(self, name: str, stamp_ns: int, value) -> str:
+        """Offer a valid command; returns 'accepted', 'stale' (older step) or 'future'."""
+        if self.pending_ns is None or stamp_ns < self.pending_ns:
+            return 'stale'
+        if stamp_ns > self.pending_ns:
+            return 'future'
+        self.received[name] = value
+        if name in self.lost:
+            self.lost.discard(name)
+            self.recoveries += 1
+        return 'accepted'
+
+    def complete(self) -> bool:
+        return self.pending_ns is not None and all(c in self.received for c in self.controllers)
+
+    def needs_resend(self, now_s: float) -> bool:
+        """True once per step, when the state should be published again."""
+        if self.pending_ns is None or self.resent or self.complete():
+            return False
+        if now_s - self.sent_wall_s >= self.resend_period_s and any(
+                c not in self.lost for c in self.controllers if c not in self.received):
+            self.resent = True
+            return True
+        return False
+
+    def expire(self, now_s: float) -> list[str]:
+        """Controllers given up on for this step (newly lost or still lost and past lost_wait_s).
+
+        The caller coasts those actuators. Returns [] while still within the waits.
+        """
+        if self.pending_ns is None or self.complete():
+            return []
+        waited = now_s - self.sent_wall_s
+        missing = [c for c in self.controllers if c not in self.received]
+        if not missing:
+            return []
+        # Wait for the longest applicable wait of any missing controller.
+        limit = max(self.lost_wait_s if c in self.lost else self.timeout_s for c in missing)
+        if waited < limit:
+            return []
+        newly = [c for c in missing if c not in self.lost]
+        self.timeouts += len(newly)
+        self.lost.update(missing)
+        for c in missing:
+            self.received[c] = None  # None: coast this actuator for this step
+        return missing

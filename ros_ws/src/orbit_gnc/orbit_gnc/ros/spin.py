@@ -1,0 +1,62 @@
+"""Run one node in its own process: the ``main()`` body every node shares.
+
+EventsExecutor (rclpy.experimental) is used by default: measured here, a
+ping-pong between two processes costs ~0.33 ms with it against ~1 ms with the
+SingleThreadedExecutor, and lockstep throughput is bound by that round trip.
+``ORBIT_GNC_EXECUTOR=single`` selects the classic executor (for comparison).
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from orbit_gnc.ros.params import StartupParameterError
+
+
+def make_executor():
+    if os.environ.get('ORBIT_GNC_EXECUTOR', 'events') == 'single':
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
+def run(node_factory, args=None) -> int:
+    """Create the node with ``node_factory()`` and spin it until it finishes.
+
+    Returns the process exit code: 0 on completion or Ctrl-C, 2 on an invalid
+    parameter (its one-line message on stderr), the node's ``exit_code`` if set.
+    """
+    rclpy.init(args=args)
+    # rclpy.init installs handlers for SIGINT and SIGTERM that shut the
+    # context down, which ends spin() below with ExternalShutdownException.
+    node = None
+    code = 0
+    try:
+        node = node_factory()
+        executor = make_executor()
+        executor.add_node(node)
+        # A node that ends by itself (the plant at scenario end) completes
+        # node.done_future; the others spin until Ctrl-C / SIGTERM.
+        # spin() and spin_until_future_complete() without a timeout never
+        # return and ignore SIGINT with rclpy 7.1.6's EventsExecutor (measured
+        # here), so spin in short slices, which both executors handle.
+        done = getattr(node, 'done_future', None)
+        while rclpy.ok() and not (done is not None and done.done()):
+            executor.spin_once(timeout_sec=0.1)
+        code = int(getattr(node, 'exit_code', 0))
+    except StartupParameterError as exc:
+        print(str(exc), file=sys.stderr)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 0
+    finally:
+        if node is not None:
+            finish = getattr(node, 'finish', None)
+            if finish is not None:
+                finish()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

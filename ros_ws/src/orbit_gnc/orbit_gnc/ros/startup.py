@@ -1,0 +1,24 @@
+"""Start-up steps shared by the nodes: which scenario, loaded once, refused in one line."""
+from __future__ import annotations
+
+from orbit_gnc.ros.params import StartupParameterError
+
+DEFAULT_SCENARIO = 'leo_mpc'
+
+
+def load_scenario_param(node, default: str = DEFAULT_SCENARIO) -> dict:
+    """Load the scenario named by the node's ``scenario`` parameter override.
+
+    The scenario is read before the other parameters are declared because it
+    supplies their defaults (the nodes and the in-process core share the file).
+    """
+    from orbit_gnc_core.scenario import load_scenario
+
+    given = node._parameter_overrides.get('scenario')  # -p scenario:=... / params file
+    name = default if given is None else given.value
+    try:
+        sc = load_scenario(name)
+    except (FileNotFoundError, ValueError, TypeError) as exc:
+        raise StartupParameterError(f'{node.get_name()}: parameter scenario={name!r} is invalid: {exc}')
+    sc['name'] = str(name)
+    return sc

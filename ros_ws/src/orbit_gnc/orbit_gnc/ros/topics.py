@@ -1,0 +1,16 @@
+"""Topic and frame names of docs/interfaces.md, in one place."""
+CLOCK = '/clock'
+RELATIVE_STATE = '/orbit/relative_state'
+ATTITUDE = '/orbit/attitude'
+CHASER_ECI = '/orbit/chaser_eci'
+REFERENCE_ECI = '/orbit/reference_eci'
+DISTURBANCE = '/orbit/disturbance_accel'
+THRUST_CMD = '/orbit/thrust_cmd'
+TORQUE_CMD = '/orbit/torque_cmd'
+DIAGNOSTICS = '/diagnostics'
+
+FRAME_ECI = 'eci'
+FRAME_HILL = 'hill'
+FRAME_BODY = 'body'
+FRAME_CHASER = 'chaser'
+FRAME_REFERENCE = 'reference'
