@@ -9,6 +9,7 @@ on-set callback, and accepted ones are visible to the node on its next step
 """
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -71,7 +72,8 @@ class ParamSpec:
         if self.length is not None:
             parts.append(f'{self.length} values')
         t = self.type_key
-        parts.append(f"type {t if isinstance(t, str) else t.__name__}")
+        ros_names = {float: 'double', int: 'integer', bool: 'bool', str: 'string'}
+        parts.append(f'type {ros_names.get(t, t)}')
         return ', '.join(parts)
 
     def descriptor(self) -> ParameterDescriptor:
@@ -117,6 +119,13 @@ class ParamSpec:
         return None
 
 
+def _plain(value):
+    """Array parameters arrive as array.array or tuples; use lists."""
+    if isinstance(value, (list, tuple, array.array)):
+        return list(value)
+    return value
+
+
 def _fmt(value) -> str:
     if isinstance(value, (list, tuple)):
         return '[' + ', '.join(_fmt(v) for v in value) + ']'
@@ -151,7 +160,7 @@ class ParameterTable:
             if spec.type_key == 'double[]':
                 default = [float(x) for x in default]
             given = overrides.get(spec.name)
-            value = default if given is None else given.value
+            value = default if given is None else _plain(given.value)
             # `-p x:=10` arrives as an integer; accept it for a double parameter
             # instead of failing on the ROS type check.
             if given is not None and spec.type_key is float and isinstance(value, int) \
@@ -176,7 +185,7 @@ class ParameterTable:
             spec = by_name.get(p.name)
             if spec is None:
                 continue  # use_sim_time and other rclpy-owned parameters
-            value = p.value
+            value = _plain(p.value)
             if spec.type_key is float and isinstance(value, int) and not isinstance(value, bool):
                 return SetParametersResult(
                     successful=False, reason=f'{p.name}={_fmt(value)} is invalid: write a double ({value}.0)')
@@ -187,7 +196,7 @@ class ParameterTable:
                 return SetParametersResult(successful=False, reason=f'{p.name}={_fmt(value)} is invalid: {reason}')
         for p in params:
             if p.name in by_name:
-                self.values[p.name] = list(p.value) if isinstance(p.value, (list, tuple)) else p.value
+                self.values[p.name] = _plain(p.value)
                 if self.on_change is not None:
                     self.on_change(p.name, self.values[p.name])
         return SetParametersResult(successful=True)

@@ -1,0 +1,29 @@
+"""``orbit-gnc node list``: the ros2 node command of the same name."""
+from __future__ import annotations
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser('node', help='inspect nodes: list',
+                              description='Inspect the nodes of the graph on ROS_DOMAIN_ID (like ros2 node).')
+    sub = p.add_subparsers(dest='node_command', metavar='VERB')
+    p.set_defaults(func=lambda a: (p.print_help(), 0)[1])
+    ls = sub.add_parser('list', help='list nodes', description='Output a list of available nodes.')
+    ls.add_argument('-a', '--all', action='store_true', help='also show hidden nodes')
+    ls.add_argument('-c', '--count-nodes', action='store_true', help='only print the number of nodes')
+    ls.add_argument('--spin-time', type=float, default=1.5, help='discovery wait [s] (default 1.5)')
+    ls.set_defaults(func=cmd_list)
+
+
+def cmd_list(args) -> int:
+    from orbit_gnc.ros.introspection import tool_node
+
+    with tool_node(args.spin_time) as node:
+        me = node.get_fully_qualified_name()
+        names = sorted({n for n in node.get_fully_qualified_node_names() if n != me
+                        and (args.all or not n.rsplit('/', 1)[-1].startswith('_'))})
+    if args.count_nodes:
+        print(len(names))
+    else:
+        for n in names:
+            print(n)
+    return 0

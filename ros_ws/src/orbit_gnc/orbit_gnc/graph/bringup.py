@@ -1,0 +1,139 @@
+"""What a scenario runs as a graph: its nodes, their command lines, and the run itself.
+
+One place that turns (scenario, options) into processes, used by
+``orbit-gnc launch``, the tests and bench/bench_graph.py.
+"""
+from __future__ import annotations
+
+import json
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from orbit_gnc.graph.domain import graph_environment
+from orbit_gnc.graph.processes import ProcessGroup, executable
+
+PLANT = 'orbit_sim_node'
+POSITION = 'orbit_mpc_node'
+ATTITUDE = 'attitude_pd_node'
+RECORDER = 'mcap_recorder_node'
+
+
+@dataclass
+class RunOptions:
+    """Options of one graph run (see ``orbit-gnc launch --help``)."""
+
+    scenario: str
+    duration_s: float | None = None
+    rate: float | None = None          # None: lockstep
+    bag: str | None = None
+    domain_id: int | None = None
+    controller: str | None = None      # override of the scenario's controller.kind
+    plant_params: dict = field(default_factory=dict)
+    controller_params: dict = field(default_factory=dict)
+    run_dir: str | None = None
+    timeout_s: float = 3600.0
+
+
+@dataclass
+class RunResult:
+    returncode: int
+    domain_id: int
+    run_dir: Path
+    result: dict | None
+    exit_codes: dict
+    scenario: dict
+
+
+def prepare_scenario(opts: RunOptions) -> dict:
+    """The scenario as the nodes and the in-process core will both see it."""
+    from orbit_gnc_core.scenario import load_scenario
+
+    overrides = {}
+    if opts.duration_s is not None:
+        overrides['simulation'] = {'duration_s': float(opts.duration_s)}
+    if opts.controller is not None:
+        overrides['controller'] = {'kind': opts.controller}
+    return load_scenario(opts.scenario, overrides)
+
+
+def _ros_args(params: dict) -> list[str]:
+    args = ['--ros-args']
+    for k, v in params.items():
+        if isinstance(v, bool):
+            v = 'true' if v else 'false'
+        elif isinstance(v, (list, tuple)):
+            v = '[' + ','.join(repr(float(x)) if not isinstance(x, str) else x for x in v) + ']'
+        args += ['-p', f'{k}:={v}']
+    return args
+
+
+def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) -> list:
+    """[(name, argv)] in start order: recorder, controllers, plant last."""
+    common = {'scenario': str(sc_path)}
+    cmds = []
+    if opts.bag:
+        cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag})))
+    ctrl = {**common, 'use_sim_time': True, **opts.controller_params}
+    cmds.append((POSITION, [executable(POSITION)] + _ros_args(ctrl)))
+    if 'attitude' in sc:
+        cmds.append((ATTITUDE, [executable(ATTITUDE)] + _ros_args({**common, 'use_sim_time': True})))
+    plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
+             'result_path': str(result_path), 'wait_for_subscribers': 1 if opts.bag else 0}
+    if opts.rate is not None:
+        plant['rate_factor'] = float(opts.rate)
+    plant.update(opts.plant_params)
+    cmds.append((PLANT, [executable(PLANT)] + _ros_args(plant)))
+    return cmds
+
+
+def run_graph(opts: RunOptions, on_started=None) -> RunResult:
+    """Start the graph, wait for the plant to finish (or Ctrl-C), stop everything.
+
+    ``on_started(group)`` is called once all processes are up (tests use it to
+    kill and restart a controller). Always leaves no process behind.
+    """
+    sc = prepare_scenario(opts)
+    run_dir = Path(opts.run_dir or tempfile.mkdtemp(prefix='orbit_gnc_run_'))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    sc_path = run_dir / f"{sc['name']}.yaml"
+    with open(sc_path, 'w', encoding='utf-8') as fh:
+        yaml.safe_dump({k: v for k, v in sc.items() if k not in ('extends', 'name')}, fh)
+    result_path = run_dir / 'result.json'
+    env, lease = graph_environment(opts.domain_id)
+    env.setdefault('PYTHONUNBUFFERED', '1')
+    group = ProcessGroup(env, run_dir / 'logs')
+    codes = {}
+    rc = 1
+    try:
+        for name, argv in node_commands(sc_path, sc, opts, result_path):
+            group.start(name, argv)
+        if on_started is not None:
+            on_started(group)
+        ended = group.wait_any_exit({PLANT}, timeout_s=opts.timeout_s)
+        rc = 0 if ended is not None and ended.name == PLANT and ended.proc.returncode == 0 else 1
+    finally:
+        # Controllers first, the recorder last so it keeps the final samples.
+        codes = group.stop(order=[PLANT, POSITION, ATTITUDE, RECORDER])
+        if lease is not None:
+            lease.release()
+    result = json.loads(result_path.read_text()) if result_path.exists() else None
+    if result is None:
+        rc = rc or 1
+    return RunResult(rc, int(env['ROS_DOMAIN_ID']), run_dir, result, codes, sc)
+
+
+def metrics_of(result: dict, sc: dict) -> dict:
+    """The core's LEO metrics of a graph run's trajectory."""
+    import numpy as np
+    from orbit_gnc_core.constants import earth_constants
+    from orbit_gnc_core.metrics import leo_metrics
+
+    e = earth_constants(sc.get('constants'))
+    a = e.r_eq_m + float(sc['orbit']['altitude_m'])
+    period = 2.0 * np.pi * np.sqrt(a ** 3 / e.mu_m3_s2)
+    x = np.asarray(result['x_hill'])[:-1]  # samples at t_k, as run_closed_loop records
+    return leo_metrics(np.asarray(result['t_s'])[:-1], x, np.asarray(result['u_hill_N']),
+                       sc['spacecraft']['mass_kg'], sc['thrusters']['max_force_N'], period)
