@@ -302,12 +302,16 @@ class OrbitSimNode(Node):
         if cmd is None or t_ns - cmd[0] > stale_ns:
             u = np.zeros(3)
             self.coast_steps += 1
-            if self.started and self.k > 0:
-                self.warn = 'position command stale or missing: coasting'
-                self.get_logger().warn(self.warn, throttle_duration_sec=5.0)
+            if self.k > 0 and 'position' not in self.gate.lost:
+                # Same bookkeeping as a lockstep timeout, so /diagnostics reads alike.
+                self.gate.lost.add('position')
+                self.gate.timeouts += 1
+                self.get_logger().warn('position command stale or missing: coasting')
         else:
             u = cmd[1]
-            self.warn = ''
+            if 'position' in self.gate.lost:
+                self.gate.lost.discard('position')
+                self.gate.recoveries += 1
         self._step(u)
         if self.k >= self.n_steps:
             self._finish_run()
