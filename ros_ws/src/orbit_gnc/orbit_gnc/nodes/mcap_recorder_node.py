@@ -1,0 +1,267 @@
+"""mcap_recorder_node: record topics to a rosbag2-layout MCAP bag.
+
+Subscribes with ``raw=True`` so each message is stored as the exact CDR bytes
+received (no deserialize / re-serialize on the hot path), discovers topics
+as their publishers appear, and writes through :class:`BagWriter`. The
+EventsExecutor is used because the default executor drops messages at the
+12,000 msg/s of a 2,000 steps/s lockstep run (measured: ~60 % delivered).
+
+Parameters (all read-only: they shape the bag and cannot change mid-run)
+------------------------------------------------------------------------
+output : str
+    Bag folder (created). Default ``rosbag2_YYYY_MM_DD-HH_MM_SS``.
+topics : str[]
+    Topics to record; empty = all (subject to ``topic_regex``).
+topic_regex : str
+    Record topics whose name matches (``re.search``); empty = no filter.
+exclude_regex : str
+    Never record topics whose name matches.
+max_bag_size : int
+    Split files at this size [B]; 0 = never.
+max_bag_duration : float
+    Split files spanning this much time [s]; 0 = never.
+compression : str
+    Chunk compression: zstd | lz4 | none.
+chunk_size : int
+    Uncompressed chunk size [B].
+chunk_interval : float
+    Longest time [s] a non-empty chunk stays in memory (bounds SIGKILL loss).
+discovery_period : float
+    Graph polling period for new topics [s].
+qos_depth : int
+    Subscription queue depth [messages].
+scenario_yaml : str
+    Scenario name or YAML path; its text is stored in the bag
+    (``orbit_gnc_scenario`` metadata record) for ``bag metrics``.
+"""
+from __future__ import annotations
+
+import importlib
+import re
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import (
+    DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+)
+
+from orbit_gnc.bag.errors import BagError
+from orbit_gnc.bag.mcap_bag_writer import COMPRESSIONS, BagWriter
+from orbit_gnc.bag.qos_yaml import profile_to_dict
+from orbit_gnc.bag.topic_record import TopicRecord
+from orbit_gnc.bag.type_hash import type_hash
+
+MAX_INT = 2**62
+
+
+def _descriptor(description: str, ptype: int, *, int_range: tuple[int, int] | None = None,
+                float_range: tuple[float, float] | None = None) -> ParameterDescriptor:
+    desc = ParameterDescriptor(description=description, type=ptype, read_only=True)
+    if int_range:
+        desc.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1],
+                                           step=1)]
+    if float_range:
+        desc.floating_point_range = [FloatingPointRange(from_value=float_range[0],
+                                                        to_value=float_range[1], step=0.0)]
+    return desc
+
+
+def _message_class(type_name: str):
+    """Import the Python class of ``pkg/msg/Type`` (needed by rclpy even for raw)."""
+    pkg, kind, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def _load_scenario_text(name_or_path: str) -> dict[str, str]:
+    """Return ``{'name', 'yaml'}`` for the scenario record (text kept verbatim)."""
+    path = Path(name_or_path)
+    if not path.is_file():
+        import orbit_gnc_core
+        path = Path(orbit_gnc_core.__file__).parent / 'config' / f'{name_or_path}.yaml'
+    if not path.is_file():
+        raise BagError(f"parameter 'scenario_yaml' = {name_or_path!r}: no such scenario")
+    return {'name': path.stem, 'path': str(path.resolve()),
+            'yaml': path.read_text(encoding='utf-8')}
+
+
+class McapRecorderNode(Node):
+    """Record discovered topics into a rosbag2 MCAP bag (see module docstring)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('mcap_recorder_node', **kwargs)
+        s, i, d = ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_INTEGER, \
+            ParameterType.PARAMETER_DOUBLE
+        default_out = time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        p = self.declare_parameter
+        self.output = p('output', default_out, _descriptor(
+            'bag folder to create (rosbag2 layout: metadata.yaml + NAME_N.mcap)', s)).value
+        self.topic_list = list(p('topics', [''], _descriptor(
+            'topics to record; empty = all', ParameterType.PARAMETER_STRING_ARRAY)).value)
+        self.topic_list = [t for t in self.topic_list if t]
+        self.topic_regex = p('topic_regex', '', _descriptor(
+            'record only topics matching this regular expression (re.search)', s)).value
+        self.exclude_regex = p('exclude_regex', '', _descriptor(
+            'never record topics matching this regular expression', s)).value
+        max_size = p('max_bag_size', 0, _descriptor(
+            'split files at this size [B]; 0 = never', i, int_range=(0, MAX_INT))).value
+        max_duration = p('max_bag_duration', 0.0, _descriptor(
+            'split files spanning this duration [s]; 0 = never', d,
+            float_range=(0.0, 1.0e9))).value
+        compression = p('compression', 'zstd', _descriptor(
+            f'chunk compression, one of {sorted(COMPRESSIONS)}', s)).value
+        chunk_size = p('chunk_size', 1 << 20, _descriptor(
+            'uncompressed MCAP chunk size [B]', i, int_range=(4096, 1 << 30))).value
+        chunk_interval = p('chunk_interval', 1.0, _descriptor(
+            'longest time a non-empty chunk is held in memory [s]', d,
+            float_range=(0.01, 3600.0))).value
+        self.discovery_period = p('discovery_period', 0.1, _descriptor(
+            'graph polling period for new topics [s]', d, float_range=(0.01, 10.0))).value
+        self.qos_depth = p('qos_depth', 10000, _descriptor(
+            'subscription queue depth [messages]', i, int_range=(1, 1_000_000))).value
+        scenario = p('scenario_yaml', '', _descriptor(
+            'scenario name or YAML path stored in the bag (orbit_gnc_scenario record)', s)).value
+
+        if compression not in COMPRESSIONS:
+            raise BagError(f"parameter 'compression' = {compression!r} not in "
+                           f'{sorted(COMPRESSIONS)}')
+        for pname, rx in (('topic_regex', self.topic_regex), ('exclude_regex',
+                                                               self.exclude_regex)):
+            try:
+                re.compile(rx)
+            except re.error as exc:
+                raise BagError(f"parameter '{pname}' = {rx!r}: invalid regex ({exc})") from None
+        self._include = re.compile(self.topic_regex) if self.topic_regex else None
+        self._exclude = re.compile(self.exclude_regex) if self.exclude_regex else None
+        self.writer = BagWriter(self.output, max_bag_size_bytes=max_size,
+                                max_bag_duration_s=max_duration, compression=compression,
+                                chunk_size_bytes=chunk_size, chunk_interval_s=chunk_interval,
+                                scenario=_load_scenario_text(scenario) if scenario else None)
+        self._recorded: dict[str, object] = {}
+        self._closed = False
+        # Polled from main()'s spin loop, not a timer: rclpy 7.1.6's
+        # EventsExecutor neither fires timers nor returns from spin() reliably
+        # (measured here), while spin_once() slices work with both executors.
+        self._next_poll_s = 0.0
+        self.poll()
+        self.get_logger().info(f'recording to {self.output}')
+
+    # -- discovery -----------------------------------------------------------
+    def _wanted(self, topic: str) -> bool:
+        if self.topic_list and topic not in self.topic_list:
+            return False
+        if any(part.startswith('_') for part in topic.split('/')):
+            return False   # hidden topics, as rosbag2 --all
+        if self._include is not None and not self._include.search(topic):
+            return False
+        return not (self._exclude is not None and self._exclude.search(topic))
+
+    def poll_if_due(self) -> None:
+        """Run :meth:`poll` when ``discovery_period`` has elapsed."""
+        now = time.monotonic()
+        if now >= self._next_poll_s:
+            self._next_poll_s = now + self.discovery_period
+            self.poll()
+
+    def poll(self) -> None:
+        """Subscribe to new wanted topics; close a chunk left open too long."""
+        self.writer.flush_stale()
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded or not types or not self._wanted(topic):
+                continue
+            pubs = self.get_publishers_info_by_topic(topic)
+            if not pubs:
+                continue   # only subscribers so far; rosbag2 waits for a publisher too
+            self._subscribe(topic, types[0], pubs)
+
+    def _subscribe(self, topic: str, type_name: str, pubs) -> None:
+        try:
+            msg_class = _message_class(type_name)
+        except (ImportError, AttributeError, ValueError):
+            self.get_logger().warning(f'cannot record {topic}: type {type_name} not installed')
+            self._recorded[topic] = None
+            return
+        profiles = [profile_to_dict(pub.qos_profile) for pub in pubs]
+        # rosbag2's adaptation: reliable / transient_local only if every
+        # publisher offers it, so that no publisher is left unmatched.
+        reliable = all(pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE for pub in pubs)
+        latched = all(pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                      for pub in pubs)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.qos_depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        hash_text = str(pubs[0].topic_type_hash) or type_hash(type_name)
+        if not hash_text.startswith('RIHS'):
+            hash_text = type_hash(type_name)
+        index = self.writer.add_topic(TopicRecord(topic, type_name, profiles, hash_text))
+        write = self.writer.write
+        now_ns = time.time_ns
+
+        def on_message(data: bytes, _index=index) -> None:
+            # Hot path: raw CDR bytes straight into the current chunk.
+            write(_index, now_ns(), data)
+
+        self._recorded[topic] = self.create_subscription(
+            msg_class, topic, on_message, qos, raw=True)
+        self.get_logger().info(f'subscribed to {topic} [{type_name}]')
+
+    # -- shutdown ------------------------------------------------------------
+    def close(self) -> None:
+        """Finalise the bag (summary, footer, metadata.yaml); idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        self.writer.close()
+        counts = ', '.join(f'{t.name}: {n}' for t, n in zip(self.writer.topics,
+                                                             self.writer.total_counts))
+        print(f'[mcap_recorder_node] closed {self.output}: {self.writer.message_count} '
+              f'messages ({counts})', file=sys.stderr, flush=True)
+
+
+def _make_executor():
+    try:
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    except ImportError:  # pragma: no cover - older rclpy
+        return rclpy.executors.SingleThreadedExecutor()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the recorder until SIGINT/SIGTERM, then finalise the bag."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = McapRecorderNode()
+        executor = _make_executor()
+        executor.add_node(node)
+        # Short slices: SIGINT/SIGTERM (rclpy's handlers shut the context
+        # down) end the loop within one slice, then the bag is finalised.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+            node.poll_if_due()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except BagError as exc:
+        print(f'mcap_recorder_node: {exc}', file=sys.stderr)
+        code = 2
+    except rclpy.exceptions.InvalidParameterValueException as exc:
+        print(f'mcap_recorder_node: {exc}'.replace('\n', ' '), file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
