@@ -42,12 +42,7 @@ def leo_metrics(t_s, x_hill, u_hill_N, mass_kg: float, thrust_max_N, period_s: f
     limit = np.broadcast_to(np.asarray(thrust_max_N, dtype=float), (3,))
     settle = settle_time_s(t_s, x_hill)
     dt = _intervals(t_s, dt_last_s)
-    keep = None
-    if settle is not None:
-        after = t_s >= settle
-        span = float(np.sum(dt[after]))
-        if span >= 0.5 * period_s:
-            keep = float(np.sum(np.abs(u[after]) * dt[after, None]) / mass_kg / (span / period_s))
+    keep = keep_delta_v_per_orbit(t_s, u, mass_kg, period_s, settle, dt)
     return {
         'settle_time_s': settle,
         'peak_force_N': float(np.max(np.abs(u))) if u.size else 0.0,
@@ -57,6 +52,21 @@ def leo_metrics(t_s, x_hill, u_hill_N, mass_kg: float, thrust_max_N, period_s: f
         'keep_delta_v_m_s_per_orbit': keep,
         'final_position_error_m': float(np.linalg.norm(x_hill[-1, :3])),
     }
+
+
+def keep_delta_v_per_orbit(t_s, u_hill_N, mass_kg, period_s, settle_s, dt_s):
+    """Station-keeping delta-v [m/s per orbit] over the last full orbit of the run.
+
+    Counted only when the run settled at least one orbit before its end, so
+    the window holds steady-state holding, not the tail of the manoeuvre
+    (which would dominate an average taken from the settling instant).
+    """
+    t_end = float(t_s[-1] + dt_s[-1])
+    if settle_s is None or t_end - settle_s < period_s:
+        return None
+    window = t_s >= t_end - period_s
+    span = float(np.sum(dt_s[window]))
+    return float(np.sum(np.abs(u_hill_N[window]) * dt_s[window, None]) / mass_kg * (period_s / span))
 
 
 def _intervals(t_s, dt_last_s):

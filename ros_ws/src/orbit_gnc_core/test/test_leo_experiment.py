@@ -12,7 +12,7 @@ LIMIT_N = 0.2
 
 @pytest.fixture(scope='module')
 def results(tmp_path_factory):
-    sc = deep_merge(load_scenario('leo_mpc'), {'simulation': {'duration_s': 9000.0}})
+    sc = deep_merge(load_scenario('leo_mpc'), {'simulation': {'duration_s': 9600.0}})
     out = tmp_path_factory.mktemp('leo')
     res = run_experiment(sc, sweep=False, progress=False)
     write_outputs(out, sc, res)
@@ -25,6 +25,13 @@ def test_mpc_respects_thrust_limit_and_radial_bound(results):
     assert mpc['thrust_violation_N'] == 0.0
     assert mpc['min_radial_m'] >= -1.0
     assert mpc['settle_time_s'] is not None
+
+
+def test_station_keeping_cost_is_the_drag_make_up(results):
+    # Differential drag at 500 km (Vallado rho = 6.97e-13 kg/m^3, cD A/m = 0.0325 m^2/kg, v_rel ~ 7.2 km/s):
+    # a = 0.5 rho (cD A/m) v^2 ~ 5.9e-7 m/s^2, i.e. ~3.3e-3 m/s per 5677 s orbit.
+    keep = results[0]['runs']['mpc']['keep_delta_v_m_s_per_orbit']
+    assert keep is not None and 2e-3 < keep < 6e-3
 
 
 def test_unsaturated_lqr_exceeds_the_limit(results):

@@ -23,3 +23,16 @@ def test_delta_v_peak_and_violation_with_zoh():
     assert m['peak_force_N'] == pytest.approx(0.3)
     assert m['thrust_violation_N'] == pytest.approx(0.1)
     assert m['min_radial_m'] == -2.0
+
+
+def test_keep_cost_uses_the_last_orbit_after_settling():
+    t = np.arange(0.0, 300.0, 10.0)
+    x = np.zeros((30, 6))
+    x[:5, 0] = 100.0                       # settles at t = 50 s
+    u = np.zeros((30, 3))
+    u[:10, 0] = 0.2                        # manoeuvre tail, outside the last orbit
+    u[20:, 1] = 0.01                       # holding thrust over the last 100 s
+    m = leo_metrics(t, x, u, 100.0, 0.2, period_s=100.0)
+    assert m['settle_time_s'] == 50.0
+    assert m['keep_delta_v_m_s_per_orbit'] == pytest.approx(0.01 * 100.0 / 100.0)
+    assert leo_metrics(t, x, u, 100.0, 0.2, period_s=400.0)['keep_delta_v_m_s_per_orbit'] is None
