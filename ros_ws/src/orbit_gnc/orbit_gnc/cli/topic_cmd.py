@@ -43,6 +43,8 @@ def register(subparsers) -> None:
     info.add_argument('topic_name')
     info.add_argument('-v', '--verbose', action='store_true', help='endpoint details and QoS')
     info.add_argument('--timeout', type=float, default=3.0, help='topic discovery wait [s]')
+    info.add_argument('--spin-time', type=float, default=1.5,
+                      help='endpoint discovery wait after the topic is found [s] (default 1.5)')
     info.set_defaults(func=cmd_info)
 
 
@@ -164,9 +166,10 @@ def cmd_info(args) -> int:
         if not types:
             print(f"Unknown topic '{args.topic_name}'", file=sys.stderr)
             return 1
-        if args.verbose:  # endpoint node names arrive a little after the endpoints
-            from orbit_gnc.ros.introspection import spin_for
-            spin_for(node, 0.5)
+        # Endpoints (and their node names) are discovered one by one after
+        # the topic itself: give discovery a moment, as ros2cli's spin time does.
+        from orbit_gnc.ros.introspection import spin_for
+        spin_for(node, args.spin_time)
         pubs = node.get_publishers_info_by_topic(args.topic_name)
         subs = node.get_subscriptions_info_by_topic(args.topic_name)
         print(f"Type: {', '.join(types)}")

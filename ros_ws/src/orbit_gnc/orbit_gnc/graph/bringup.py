@@ -35,6 +35,7 @@ class RunOptions:
     controller_params: dict = field(default_factory=dict)
     run_dir: str | None = None
     timeout_s: float = 3600.0
+    overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
 
 
 @dataclass
@@ -51,11 +52,13 @@ def prepare_scenario(opts: RunOptions) -> dict:
     """The scenario as the nodes and the in-process core will both see it."""
     from orbit_gnc_core.scenario import load_scenario
 
-    overrides = {}
+    from orbit_gnc_core.scenario import deep_merge
+
+    overrides = dict(opts.overrides)
     if opts.duration_s is not None:
-        overrides['simulation'] = {'duration_s': float(opts.duration_s)}
+        overrides = deep_merge(overrides, {'simulation': {'duration_s': float(opts.duration_s)}})
     if opts.controller is not None:
-        overrides['controller'] = {'kind': opts.controller}
+        overrides = deep_merge(overrides, {'controller': {'kind': opts.controller}})
     return load_scenario(opts.scenario, overrides)
 
 

@@ -240,6 +240,7 @@ class OrbitSimNode(Node):
 
     def _start(self) -> None:
         self.started = True
+        self.stepping_since_s = self._now()
         self.get_logger().info('graph complete: stepping')
         self._publish_state()
         if self.params.values['mode'] == 'lockstep':
@@ -340,6 +341,7 @@ class OrbitSimNode(Node):
             'recoveries': self.gate.recoveries,
             'commands': {n: c.counts() for n, c in self.checkers.items()},
             'step_period_wall_s': periods.tolist(),
+            'stepping_wall_s': self._now() - getattr(self, 'stepping_since_s', self._now()),
         }
         with open(path, 'w', encoding='utf-8') as fh:
             json.dump(result, fh)

@@ -44,8 +44,19 @@ def run(node_factory, args=None) -> int:
         # return and ignore SIGINT with rclpy 7.1.6's EventsExecutor (measured
         # here), so spin in short slices, which both executors handle.
         done = getattr(node, 'done_future', None)
-        while rclpy.ok() and not (done is not None and done.done()):
-            executor.spin_once(timeout_sec=0.1)
+        profile_dir = os.environ.get('ORBIT_GNC_PROFILE_DIR')
+        profiler = None
+        if profile_dir:  # bench/bench_graph.py --profile: where the time goes, per node
+            import cProfile
+            profiler = cProfile.Profile()
+            profiler.enable()
+        try:
+            while rclpy.ok() and not (done is not None and done.done()):
+                executor.spin_once(timeout_sec=0.1)
+        finally:
+            if profiler is not None:
+                profiler.disable()
+                profiler.dump_stats(os.path.join(profile_dir, f'{node.get_name()}.prof'))
         code = int(getattr(node, 'exit_code', 0))
     except StartupParameterError as exc:
         print(str(exc), file=sys.stderr)

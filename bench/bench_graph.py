@@ -1,0 +1,131 @@
+"""Lockstep steps/s of the LEO graph over DDS against the same scenario in-process,
+and the real-time step-period jitter at 1x and 10x.
+
+Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--profile]
+
+Rows:
+- ``leo_mpc`` / ``leo_lqr`` as shipped (60 s control step, 1 s RK4 substeps):
+  the physics (60 RK4 substeps a step) dominates, in-process and over DDS alike.
+- ``*_fast_plant``: the same graph with one RK4 substep per control step, so that
+  what is left is the graph's own cost (serialisation, DDS round trip, executor):
+  the number to hold against the 2,000 steps/s target.
+Columns: in-process ``run_closed_loop``; DDS with EventsExecutor (default);
+DDS with SingleThreadedExecutor; DDS with the MCAP recorder on every topic.
+Steps/s over DDS count only the stepping (plant's wall time from the first
+state to the last step), not process start-up and discovery.
+Nothing here is asserted; numbers depend on the machine and its load.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import pstats
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from orbit_gnc.graph.bringup import RunOptions, run_graph
+
+
+def in_process_steps_per_s(scenario: str, overrides: dict, steps: int) -> float:
+    from orbit_gnc_core.control.factory import make_position_controller
+    from orbit_gnc_core.leo.simulation import run_closed_loop
+    from orbit_gnc_core.scenario import deep_merge, load_scenario
+
+    sc = load_scenario(scenario, overrides)
+    dt = sc['simulation']['control_dt_s']
+    sc = deep_merge(sc, {'simulation': {'duration_s': dt * steps}})
+    ctrl = make_position_controller(sc)
+    t0 = time.perf_counter()
+    run_closed_loop(sc, ctrl)
+    return steps / (time.perf_counter() - t0)
+
+
+def graph_steps_per_s(scenario: str, overrides: dict, steps: int, executor: str = 'events',
+                      bag: bool = False, profile_dir: str | None = None) -> float | None:
+    from orbit_gnc_core.scenario import load_scenario
+
+    dt = load_scenario(scenario, overrides)['simulation']['control_dt_s']
+    os.environ['ORBIT_GNC_EXECUTOR'] = executor
+    if profile_dir:
+        os.environ['ORBIT_GNC_PROFILE_DIR'] = profile_dir
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            res = run_graph(RunOptions(scenario, dt * steps, overrides=overrides, timeout_s=600,
+                                       bag=str(Path(tmp) / 'bag') if bag else None,
+                                       plant_params={'diagnostics_period_s': 5.0}))
+            if res.result is None or res.returncode != 0:
+                return None
+            return res.result['steps'] / res.result['stepping_wall_s']
+    finally:
+        os.environ.pop('ORBIT_GNC_EXECUTOR', None)
+        os.environ.pop('ORBIT_GNC_PROFILE_DIR', None)
+
+
+def jitter(rate: float, steps: int) -> dict | None:
+    """Step period statistics in real-time mode (LQR, 0.1 s control step, one substep)."""
+    ov = {'simulation': {'control_dt_s': 0.1, 'plant_step_s': 0.1}}
+    res = run_graph(RunOptions('leo_lqr', 0.1 * steps, rate=rate, overrides=ov, timeout_s=600))
+    if res.result is None:
+        return None
+    p = np.asarray(res.result['step_period_wall_s'])
+    nominal = 0.1 / rate
+    dev = np.abs(p - nominal)
+    return {'rate': rate, 'nominal_ms': nominal * 1e3, 'mean_ms': p.mean() * 1e3,
+            'std_ms': p.std() * 1e3, 'p99_dev_ms': np.percentile(dev, 99) * 1e3,
+            'max_dev_ms': dev.max() * 1e3, 'coast_steps': res.result['coast_steps']}
+
+
+def print_profile(path: Path, top: int = 12) -> None:
+    if not path.exists():
+        print(f'  (no profile {path.name})')
+        return
+    print(f'\n--- {path.stem}: top {top} by own time ---')
+    pstats.Stats(str(path)).sort_stats('tottime').print_stats(top)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--steps', type=int, default=2000, help='lockstep steps per run')
+    ap.add_argument('--rt-steps', type=int, default=100, help='real-time steps at 1x (10x: 5x more)')
+    ap.add_argument('--profile', action='store_true', help='cProfile the plant and controller')
+    ap.add_argument('--no-recorder', action='store_true')
+    args = ap.parse_args(argv)
+
+    fast = {'simulation': {'plant_step_s': 60.0}}
+    rows = [('leo_mpc', 'leo_mpc', {}), ('leo_lqr', 'leo_lqr', {}),
+            ('leo_mpc_fast_plant', 'leo_mpc', fast), ('leo_lqr_fast_plant', 'leo_lqr', fast)]
+    print(f'lockstep, {args.steps} steps per run (steps/s; DDS: stepping only)')
+    head = f"{'scenario':<22}{'in-process':>12}{'DDS events':>12}{'DDS single':>12}{'DDS+bag':>12}"
+    print(head + '\n' + '-' * len(head))
+    for label, name, ov in rows:
+        cells = [in_process_steps_per_s(name, ov, args.steps),
+                 graph_steps_per_s(name, ov, args.steps, 'events'),
+                 graph_steps_per_s(name, ov, args.steps, 'single'),
+                 None if args.no_recorder else graph_steps_per_s(name, ov, args.steps, 'events', bag=True)]
+        print(f'{label:<22}' + ''.join(f'{c:>12.0f}' if c else f"{'n/a':>12}" for c in cells), flush=True)
+
+    print('\nreal time, leo_lqr at 0.1 s control step (step period of the plant timer)')
+    head = f"{'rate':>6}{'nominal ms':>12}{'mean ms':>10}{'std ms':>9}{'p99 |dev| ms':>14}{'max |dev| ms':>14}{'coast':>7}"
+    print(head + '\n' + '-' * len(head))
+    for rate, steps in ((1.0, args.rt_steps), (10.0, 5 * args.rt_steps)):
+        j = jitter(rate, steps)
+        if j is None:
+            print(f'{rate:>6g}  failed')
+            continue
+        print(f"{rate:>6g}{j['nominal_ms']:>12.2f}{j['mean_ms']:>10.3f}{j['std_ms']:>9.3f}"
+              f"{j['p99_dev_ms']:>14.3f}{j['max_dev_ms']:>14.3f}{j['coast_steps']:>7d}", flush=True)
+
+    if args.profile:
+        with tempfile.TemporaryDirectory() as tmp:
+            graph_steps_per_s('leo_lqr', fast, args.steps, 'events', profile_dir=tmp)
+            for node in ('orbit_sim_node', 'orbit_mpc_node'):
+                print_profile(Path(tmp) / f'{node}.prof')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
