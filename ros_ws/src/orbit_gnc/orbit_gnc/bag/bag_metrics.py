@@ -1,0 +1,37 @@
+"""The LEO metric set of ``experiment leo``, computed from a recorded bag.
+
+Same function and inputs as the in-process experiment
+(``orbit_gnc_core.metrics.leo_metrics``): samples at the control instants,
+mass and per-axis thrust limit of the scenario, reference period
+2*pi/n with n the mean motion at the reference radius, and the last
+command held for one control period.
+"""
+from __future__ import annotations
+
+import math
+
+from orbit_gnc.bag.bag_reader import Bag
+from orbit_gnc.bag.bag_scenario import scenario_of
+from orbit_gnc.bag.series import extract_leo_series
+
+
+def reference_period_s(sc: dict) -> float:
+    """Reference orbit period [s], as ``experiment leo`` computes it."""
+    from orbit_gnc_core.constants import earth_constants
+    from orbit_gnc_core.control.cw_model import mean_motion
+    from orbit_gnc_core.control.factory import reference_radius_m
+    e = earth_constants(sc.get('constants'))
+    return 2.0 * math.pi / mean_motion(e.mu_m3_s2, reference_radius_m(sc))
+
+
+def bag_metrics(bag: Bag, scenario: str | None = None) -> dict:
+    """Return the metric dict (keys of results.json) of the run in ``bag``."""
+    from orbit_gnc_core.metrics import leo_metrics
+    sc = scenario_of(bag, scenario)
+    s = extract_leo_series(bag)
+    m = leo_metrics(s.t_s, s.x_hill, s.u_hill_N, sc['spacecraft']['mass_kg'],
+                    sc['thrusters']['max_force_N'], reference_period_s(sc),
+                    sc['simulation']['control_dt_s'])
+    m.update({'scenario': sc.get('name', ''), 'samples': int(len(s.t_s)),
+              'controller': sc.get('controller', {}).get('kind', '')})
+    return m
