@@ -41,6 +41,11 @@ def recorder_cmd(bag: Path, *params: str) -> list[str]:
     return base + args
 
 
+def cli_cmd(*args: str) -> list[str]:
+    """``orbit-gnc ARGS`` run with this interpreter (the venv may not be on PATH)."""
+    return [PYTHON, '-m', 'orbit_gnc.cli.main', *args]
+
+
 def publisher_cmd(count: int, rate_hz: float, *extra: str) -> list[str]:
     """Command line of this file as the test publisher."""
     return [PYTHON, str(HERE / 'test_bag_support.py'), str(count), str(rate_hz), *extra]
