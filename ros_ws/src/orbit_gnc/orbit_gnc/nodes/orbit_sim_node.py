@@ -149,8 +149,10 @@ class OrbitSimNode(Node):
         m.child_frame_id = child
         return m
 
-    def _now(self) -> float:
-        return self.wall.now().nanoseconds * 1e-9
+    @staticmethod
+    def _now() -> float:
+        # time.monotonic: rclpy's Clock.now() costs ~100 us a call here.
+        return time.monotonic()
 
     def _on_param(self, name, value):
         # Allowed run-time changes are read on the next step.
@@ -178,29 +180,40 @@ class OrbitSimNode(Node):
 
     # -- publishing ---------------------------------------------------------
     def _publish_state(self, essential_only: bool = False) -> None:
+        """Publish the state at t_k: what the controllers need first, then the rest.
+
+        Measured here, one publish of an Odometry costs ~60 us (serialisation of
+        its two 36-double covariances included), so topics nobody subscribes to
+        are skipped, and the ones controllers wait for go out before the others,
+        which then overlap with the controllers' computation.
+        """
         t_ns = seconds_to_ns(self.plant.t_s)
-        if not essential_only:
-            ns_to_stamp(t_ns, self.msg_clock.clock)
-            self.pub_clock.publish(self.msg_clock)
-            p = self.params.values
-            if p['publish_chaser_eci']:
-                r, v = self.plant.chaser_eci()
-                fill_odometry_pv(self.msg_chaser, r, v, t_ns)
-                self.pub_chaser.publish(self.msg_chaser)
-            if p['publish_disturbance']:
-                ns_to_stamp(t_ns, self.msg_dist.header.stamp)
-                set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_hill())
-                self.pub_dist.publish(self.msg_dist)
+        if essential_only or self.pub_ref.get_subscription_count():
+            r, v = self.plant.reference_eci()
+            fill_odometry_pv(self.msg_ref, r, v, t_ns)
+            self.pub_ref.publish(self.msg_ref)
+        x = self.x_log[-1]
+        fill_odometry_pv(self.msg_rel, x[:3], x[3:], t_ns)
+        self.pub_rel.publish(self.msg_rel)
+        if essential_only or self.pub_att.get_subscription_count():
             # The LEO core has no attitude model: attitude is held (identity, at rest).
             fill_odometry_attitude(self.msg_att, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), t_ns)
             self.pub_att.publish(self.msg_att)
-        r, v = self.plant.reference_eci()
-        fill_odometry_pv(self.msg_ref, r, v, t_ns)
-        self.pub_ref.publish(self.msg_ref)
-        x = self.x_log[-1]
-        fill_odometry_pv(self.msg_rel, x[:3], x[3:], t_ns)
-        # The relative state goes last: it is what triggers the controllers.
-        self.pub_rel.publish(self.msg_rel)
+        if essential_only:
+            return
+        # /clock after the state: a use_sim_time controller would otherwise handle
+        # the Clock message on the critical path before the state it must answer.
+        ns_to_stamp(t_ns, self.msg_clock.clock)
+        self.pub_clock.publish(self.msg_clock)
+        p = self.params.values
+        if p['publish_chaser_eci'] and self.pub_chaser.get_subscription_count():
+            r, v = self.plant.chaser_eci()
+            fill_odometry_pv(self.msg_chaser, r, v, t_ns)
+            self.pub_chaser.publish(self.msg_chaser)
+        if p['publish_disturbance'] and self.pub_dist.get_subscription_count():
+            ns_to_stamp(t_ns, self.msg_dist.header.stamp)
+            set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_hill())
+            self.pub_dist.publish(self.msg_dist)
 
     def _publish_diagnostics(self) -> None:
         values = {'step': self.k, 't_s': self.plant.t_s, 'coast_steps': self.coast_steps,
