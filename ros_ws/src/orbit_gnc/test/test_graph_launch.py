@@ -43,3 +43,22 @@ def test_interrupted_launch_leaves_no_orphans(tmp_path, sig):
     os.kill(proc.pid, sig)
     proc.communicate(timeout=120)
     assert wait_until(lambda: pids_with(marker) == [], timeout_s=60), pids_with(marker)
+
+
+@pytest.mark.ros
+def test_launch_with_bag_records_every_step(tmp_path):
+    import yaml
+
+    bag = tmp_path / 'bag'
+    proc = _launch(tmp_path / 'run', '--duration', '3000', '--bag', str(bag))
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    counts = {t['topic_metadata']['name']: t['message_count'] for t in meta['topics_with_message_count']}
+    steps = 3000 // 60
+    assert counts['/orbit/relative_state'] == steps + 1  # t_0 .. t_N
+    assert counts['/orbit/thrust_cmd'] >= steps
+    for topic in ('/clock', '/orbit/chaser_eci', '/orbit/reference_eci', '/orbit/disturbance_accel',
+                  '/orbit/attitude'):
+        assert counts[topic] == steps + 1, topic
+    assert pids_with(str(tmp_path / 'run')) == []

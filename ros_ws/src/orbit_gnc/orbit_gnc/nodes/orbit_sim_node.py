@@ -337,7 +337,15 @@ class OrbitSimNode(Node):
             return
         if self.step_timer is not None:
             self.step_timer.cancel()
+        if self.started:
+            # The final state t_N too (recorded; a controller's answer to it is ignored).
+            self._publish_state()
         self._publish_diagnostics()
+        # Reliable samples still unacknowledged would be lost when the process exits.
+        from rclpy.duration import Duration
+        for pub in (self.pub_rel, self.pub_ref, self.pub_att, self.pub_clock, self.pub_chaser,
+                    self.pub_dist, self.pub_diag):
+            pub.wait_for_all_acked(Duration(seconds=2.0))
         path = self.params.values['result_path']
         if path:
             self._write_result(path)
