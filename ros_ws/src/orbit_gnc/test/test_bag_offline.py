@@ -215,7 +215,8 @@ def _trajectory_bag(folder: Path, scenario: str, kind: str, duration_s: float):
         o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = map(float, v)
         c = WrenchStamped()
         c.header = o.header
-        c.wrench.force.x, c.wrench.force.y, c.wrench.force.z = map(float, traj.u_hill_N[k])
+        # What a graph recording holds: the controller's command (the plant saturates it).
+        c.wrench.force.x, c.wrench.force.y, c.wrench.force.z = map(float, traj.u_cmd_N[k])
         w.write(si, 1_700_000_000_000_000_000 + k * 1_000_000, serialize_message(o))
         w.write(ti, 1_700_000_000_000_000_000 + k * 1_000_000 + 500, serialize_message(c))
     w.close()

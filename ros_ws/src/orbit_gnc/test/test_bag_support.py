@@ -62,6 +62,21 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout_s: float = 30
         return proc.wait()
 
 
+def wait_for_line(proc: subprocess.Popen, needle: str, timeout_s: float = 60.0) -> str:
+    """Read ``proc.stdout`` until a line containing ``needle``; return what was read."""
+    import select
+    seen = []
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        ready, _, _ = select.select([proc.stdout], [], [], 0.1)
+        if ready:
+            line = proc.stdout.readline()
+            seen.append(line)
+            if needle in line:
+                return ''.join(seen)
+    raise AssertionError(f'{needle!r} not seen within {timeout_s} s: {"".join(seen)}')
+
+
 # -- the publisher process ----------------------------------------------------
 TOPICS = {
     '/orbit/relative_state': ('nav_msgs.msg', 'Odometry'),

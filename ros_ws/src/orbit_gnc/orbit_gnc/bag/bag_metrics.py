@@ -3,12 +3,15 @@
 Same function and inputs as the in-process experiment
 (``orbit_gnc_core.metrics.leo_metrics``): samples at the control instants,
 mass and per-axis thrust limit of the scenario, reference period
-2*pi/n with n the mean motion at the reference radius, and the last
-command held for one control period.
+2*pi/n with n the mean motion at the reference radius, the last command
+held for one control period, and the recorded commands saturated as the
+plant applies them.
 """
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from orbit_gnc.bag.bag_reader import Bag
 from orbit_gnc.bag.bag_scenario import scenario_of
@@ -24,12 +27,28 @@ def reference_period_s(sc: dict) -> float:
     return 2.0 * math.pi / mean_motion(e.mu_m3_s2, reference_radius_m(sc))
 
 
+def applied_thrust_N(u_cmd_N: np.ndarray, max_force_N) -> np.ndarray:
+    """The force the plant applies for recorded commands [N].
+
+    ``/orbit/thrust_cmd`` holds what the controller asked; orbit_sim_node (like
+    ``LeoPlant.saturate`` in-process) zeroes a non-finite command and clips
+    each axis to the thruster limit. The metrics of ``experiment leo`` are
+    computed on the applied force, so the bag side must apply the same rule.
+    """
+    u = np.asarray(u_cmd_N, dtype=float)
+    limit = np.broadcast_to(np.asarray(max_force_N, dtype=float), (3,))
+    out = np.clip(u, -limit, limit)
+    out[~np.all(np.isfinite(u), axis=1)] = 0.0
+    return out
+
+
 def bag_metrics(bag: Bag, scenario: str | None = None) -> dict:
     """Return the metric dict (keys of results.json) of the run in ``bag``."""
     from orbit_gnc_core.metrics import leo_metrics
     sc = scenario_of(bag, scenario)
     s = extract_leo_series(bag)
-    m = leo_metrics(s.t_s, s.x_hill, s.u_hill_N, sc['spacecraft']['mass_kg'],
+    u = applied_thrust_N(s.u_hill_N, sc['thrusters']['max_force_N'])
+    m = leo_metrics(s.t_s, s.x_hill, u, sc['spacecraft']['mass_kg'],
                     sc['thrusters']['max_force_N'], reference_period_s(sc),
                     sc['simulation']['control_dt_s'])
     m.update({'scenario': sc.get('name', ''), 'samples': int(len(s.t_s)),

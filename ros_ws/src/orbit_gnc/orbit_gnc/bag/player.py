@@ -140,7 +140,11 @@ def _play_once(bag: Bag, pubs: dict, clock_pub, opts: PlayOptions) -> int:
     sent = 0
     for m in bag.messages(set(pubs)):
         if first_ns is None:
+            # Start the clock at the first message, not before opening the
+            # file: reading the first chunk takes a while, and a late start
+            # would burst the first messages past a subscriber's queue.
             first_ns = m.log_time_ns
+            start_wall = next_clock_wall = time.monotonic()
         due = start_wall + (m.log_time_ns - first_ns) * 1e-9 / opts.rate
         while True:
             now = time.monotonic()
