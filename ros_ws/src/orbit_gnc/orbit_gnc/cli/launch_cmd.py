@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
         res = run_graph(opts, on_started=lambda g: print(
             f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']} "
             f"(logs: {g.log_dir})", flush=True))
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, ValueError) as exc:
         print(f'orbit-gnc launch: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:

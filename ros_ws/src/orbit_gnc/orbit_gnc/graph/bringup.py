@@ -59,7 +59,14 @@ def prepare_scenario(opts: RunOptions) -> dict:
         overrides = deep_merge(overrides, {'simulation': {'duration_s': float(opts.duration_s)}})
     if opts.controller is not None:
         overrides = deep_merge(overrides, {'controller': {'kind': opts.controller}})
-    return load_scenario(opts.scenario, overrides)
+    from orbit_gnc.ros.startup import LEO_KEYS
+
+    sc = load_scenario(opts.scenario, overrides)
+    missing = [k for k in LEO_KEYS if k not in sc]
+    if missing:
+        raise ValueError(f'scenario {opts.scenario!r} is not a LEO scenario (lacks {missing}): '
+                         f'the node graph runs leo_mpc, leo_lqr and other LEO scenarios for now')
+    return sc
 
 
 def _ros_args(params: dict) -> list[str]:

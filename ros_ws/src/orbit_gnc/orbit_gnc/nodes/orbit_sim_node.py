@@ -337,15 +337,18 @@ class OrbitSimNode(Node):
             return
         if self.step_timer is not None:
             self.step_timer.cancel()
+        self.stepping_wall_s = self._now() - getattr(self, 'stepping_since_s', self._now())
         if self.started:
             # The final state t_N too (recorded; a controller's answer to it is ignored).
             self._publish_state()
         self._publish_diagnostics()
         # Reliable samples still unacknowledged would be lost when the process exits.
+        # Acks ride on the writer's heartbeats (seconds apart), so the wait is capped.
         from rclpy.duration import Duration
         for pub in (self.pub_rel, self.pub_ref, self.pub_att, self.pub_clock, self.pub_chaser,
                     self.pub_dist, self.pub_diag):
-            pub.wait_for_all_acked(Duration(seconds=2.0))
+            if not pub.wait_for_all_acked(Duration(seconds=1.0)):
+                self.get_logger().debug(f'{pub.topic_name}: not all samples acknowledged')
         path = self.params.values['result_path']
         if path:
             self._write_result(path)
@@ -362,7 +365,7 @@ class OrbitSimNode(Node):
             'recoveries': self.gate.recoveries,
             'commands': {n: c.counts() for n, c in self.checkers.items()},
             'step_period_wall_s': periods.tolist(),
-            'stepping_wall_s': self._now() - getattr(self, 'stepping_since_s', self._now()),
+            'stepping_wall_s': self.stepping_wall_s,
         }
         with open(path, 'w', encoding='utf-8') as fh:
             json.dump(result, fh)

@@ -4,6 +4,9 @@ from __future__ import annotations
 from orbit_gnc.ros.params import StartupParameterError
 
 DEFAULT_SCENARIO = 'leo_mpc'
+# What the LEO plant and controllers read; GEO scenarios have another schema
+# and need a GEO plant adapter (not yet in the core's public API).
+LEO_KEYS = ('orbit', 'spacecraft', 'simulation', 'thrusters', 'controller', 'initial_state_hill')
 
 
 def load_scenario_param(node, default: str = DEFAULT_SCENARIO) -> dict:
@@ -21,4 +24,9 @@ def load_scenario_param(node, default: str = DEFAULT_SCENARIO) -> dict:
     except (FileNotFoundError, ValueError, TypeError) as exc:
         raise StartupParameterError(f'{node.get_name()}: parameter scenario={name!r} is invalid: {exc}')
     sc['name'] = str(name)
+    missing = [k for k in LEO_KEYS if k not in sc]
+    if missing:
+        raise StartupParameterError(
+            f'{node.get_name()}: parameter scenario={name!r} is invalid: the node graph runs LEO '
+            f'scenarios (keys {list(LEO_KEYS)}); this one lacks {missing}')
     return sc
