@@ -53,7 +53,7 @@ def test_controller_disturbance_model_equals_plant_truth():
     plant.step([0.1, 0.0, 0.0], 300.0)
     r_ref, v_ref = plant.reference_eci()
     est = DisturbanceModel.from_scenario(SC).hill_accel(r_ref, v_ref, plant.relative_state_hill())
-    np.testing.assert_allclose(est, plant.disturbance_hill(), rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(est, plant.disturbance_hill(), rtol=1e-9, atol=1e-15)
 
 
 def test_invalid_scenario_values_are_refused():

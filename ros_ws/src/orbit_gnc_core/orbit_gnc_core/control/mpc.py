@@ -83,8 +83,8 @@ class MpcController:
     # -- set-up (once) ------------------------------------------------------
     def _build(self, q, r):
         pred = condensed_prediction(self.model, self.n_pred, self.n_ctrl, self.u_max_N)
-        self._fx_km = pred.Fx / M_PER_KM
-        self._fd_km = pred.Fd / M_PER_KM
+        self._f_km = np.hstack((pred.Fx, pred.Fd)) / M_PER_KM   # y_free = F [x; d]
+        self._xd = np.zeros(9)
         g_km = pred.G / M_PER_KM
         self._q_km = np.diag(q) * M_PER_KM**2
         q_bar = np.kron(np.eye(self.n_pred), q * M_PER_KM**2)
@@ -100,10 +100,12 @@ class MpcController:
         self._y_lo_km = np.tile(self.y_min_m, self.n_pred) / M_PER_KM
         self._y_hi_km = np.tile(self.y_max_m, self.n_pred) / M_PER_KM
         a_hard = np.vstack((np.eye(n_w), g_km))
+        # Bound vectors reused every step: the first n_w rows (|w| <= 1) never change.
+        self._l_hard = np.concatenate((-np.ones(n_w), self._y_lo_km))
+        self._u_hard = np.concatenate((np.ones(n_w), self._y_hi_km))
         self._hard = osqp.OSQP()
         self._hard.setup(P=sp.csc_matrix(np.triu(self._p)), q=np.zeros(n_w), A=sp.csc_matrix(a_hard),
-                         l=np.concatenate((-np.ones(n_w), self._y_lo_km)),
-                         u=np.concatenate((np.ones(n_w), self._y_hi_km)), **self.settings)
+                         l=self._l_hard, u=self._u_hard, **self.settings)
         self._build_soft()
 
     def _build_soft(self):
@@ -127,22 +129,26 @@ class MpcController:
         x = np.asarray(x_hill, dtype=float).reshape(6)
         if not np.all(np.isfinite(x)):
             return self._fallback(t0, 'non_finite_state', {})
-        d = np.zeros(3)
+        xd = self._xd
+        xd[:6] = x
+        xd[6:] = 0.0
         if self.feedforward and a_dist_hill is not None and np.all(np.isfinite(a_dist_hill)):
-            d = np.asarray(a_dist_hill, dtype=float)
-        y_free = self._fx_km @ x + self._fd_km @ d
+            xd[6:] = a_dist_hill
+        y_free = self._f_km @ xd
         q = self._gq @ y_free
-        lo, hi = self._y_lo_km - y_free, self._y_hi_km - y_free
-        self._hard.update(q=q, l=np.concatenate((-np.ones(self._n_w), lo)),
-                          u=np.concatenate((np.ones(self._n_w), hi)))
+        n_w = self._n_w
+        np.subtract(self._y_lo_km, y_free, out=self._l_hard[n_w:])
+        np.subtract(self._y_hi_km, y_free, out=self._u_hard[n_w:])
+        lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
+        self._hard.update(q=q, l=self._l_hard, u=self._u_hard)
         if self._plan is not None:
             self._hard.warm_start(x=self._shifted_plan())
         res = self._hard.solve(raise_error=False)
         self.stats['solves'] += 1
         info = {'solver_status': res.info.status, 'iterations': int(res.info.iter),
                 'osqp_run_time_ms': 1e3 * res.info.run_time}
-        if res.info.status in ACCEPTED and res.x is not None and np.all(np.isfinite(res.x)):
-            info['active_constraints'] = int(np.sum(np.abs(res.y) > 1e-7))
+        if res.info.status in ACCEPTED and np.all(np.isfinite(res.x)):
+            info['active_constraints'] = int(np.count_nonzero(np.abs(res.y) > 1e-7))
             return self._accept(res.x, t0, 'ok', info)
         return self._solve_soft(q, lo, hi, t0, info)
 
@@ -154,6 +160,7 @@ class MpcController:
                           u=np.concatenate((np.ones(n_w), np.full(n_y, big), hi, np.full(n_y, big))))
         res = self._soft.solve(raise_error=False)
         info['soft_solver_status'] = res.info.status
+        info['soft_osqp_run_time_ms'] = 1e3 * res.info.run_time
         info['iterations'] += int(res.info.iter)
         if res.info.status in ACCEPTED and res.x is not None and np.all(np.isfinite(res.x)):
             info['max_slack_m'] = float(np.max(res.x[n_w:]) * M_PER_KM)

@@ -27,7 +27,10 @@ class DisturbanceModel:
         """d = C_hill_eci (a_p(chaser) - a_p(reference)) from the reference state and Hill state."""
         r_ref = np.asarray(r_ref_eci_m, dtype=float)
         v_ref = np.asarray(v_ref_eci_m_s, dtype=float)
-        r_c, v_c = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float))
-        pair = np.vstack((np.concatenate((r_c, v_c)), np.concatenate((r_ref, v_ref))))
+        rv_ref = np.concatenate((r_ref, v_ref))
+        # The Hill frame's rate includes the reference's own J2 (out-of-plane) acceleration.
+        a_ref = self.force_model.pair_rhs(np.vstack((rv_ref, rv_ref)), np.zeros(3))[1, 3:]
+        r_c, v_c = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float), a_ref)
+        pair = np.vstack((np.concatenate((r_c, v_c)), rv_ref))
         a_pair = self.force_model.pair_perturbation(pair)
         return hill_dcm(r_ref, v_ref) @ (a_pair[0] - a_pair[1])
