@@ -69,4 +69,4 @@ def test_replayed_states_reproduce_recorded_commands(tmp_path):
     assert set(stamps) <= set(got), f'{len(set(stamps) - set(got))} states unanswered'
     replayed = np.array([got[k] for k in stamps])
     assert np.array_equal(replayed, recorded.u_hill_N)
-    assert np.array_equal(recorded.u_hill_N, traj.u_cmd_N)
+    assert np.array_equal(recorded.u_hill_N[:-1], traj.u_cmd_N)

@@ -205,18 +205,24 @@ def _trajectory_bag(folder: Path, scenario: str, kind: str, duration_s: float):
                                  type_hash('nav_msgs/msg/Odometry')))
     ti = w.add_topic(TopicRecord('/orbit/thrust_cmd', 'geometry_msgs/msg/WrenchStamped', QOS,
                                  type_hash('geometry_msgs/msg/WrenchStamped')))
-    for k, t in enumerate(traj.t_s):
+    # As a graph run records it: N states with their commands, then the final
+    # state x(t_N), which the controller answers too (never applied).
+    final_cmd = make_position_controller(sc, kind).command(
+        traj.t_s[-1] + sc['simulation']['control_dt_s'], traj.x_final_hill).u_hill_N
+    times = list(traj.t_s) + [traj.t_s[-1] + sc['simulation']['control_dt_s']]
+    states = list(traj.x_hill) + [traj.x_final_hill]
+    cmds = list(traj.u_cmd_N) + [np.asarray(final_cmd, dtype=float)]
+    for k, (t, x, u) in enumerate(zip(times, states, cmds)):
         ns = int(round(t * 1e9))
         o = Odometry()
         o.header.stamp.sec, o.header.stamp.nanosec = divmod(ns, 1_000_000_000)
         o.header.frame_id, o.child_frame_id = 'hill', 'chaser'
-        p, v = traj.x_hill[k, :3], traj.x_hill[k, 3:]
-        o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z = map(float, p)
-        o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = map(float, v)
+        o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z = map(float, x[:3])
+        o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = map(float, x[3:])
         c = WrenchStamped()
         c.header = o.header
         # What a graph recording holds: the controller's command (the plant saturates it).
-        c.wrench.force.x, c.wrench.force.y, c.wrench.force.z = map(float, traj.u_cmd_N[k])
+        c.wrench.force.x, c.wrench.force.y, c.wrench.force.z = map(float, u)
         w.write(si, 1_700_000_000_000_000_000 + k * 1_000_000, serialize_message(o))
         w.write(ti, 1_700_000_000_000_000_000 + k * 1_000_000 + 500, serialize_message(c))
     w.close()

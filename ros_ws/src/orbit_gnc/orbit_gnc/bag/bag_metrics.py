@@ -47,10 +47,16 @@ def bag_metrics(bag: Bag, scenario: str | None = None) -> dict:
     from orbit_gnc_core.metrics import leo_metrics
     sc = scenario_of(bag, scenario)
     s = extract_leo_series(bag)
-    u = applied_thrust_N(s.u_hill_N, sc['thrusters']['max_force_N'])
-    m = leo_metrics(s.t_s, s.x_hill, u, sc['spacecraft']['mass_kg'],
+    # The plant publishes N+1 states for N steps: the last one is the final
+    # state x(t_N), answered by the controller but never applied. The
+    # in-process Trajectory holds the first N samples only, so drop it.
+    t_s, x_hill, u_cmd = s.t_s, s.x_hill, s.u_hill_N
+    if len(t_s) > 1 and s.state_t_s[-1] == t_s[-1]:
+        t_s, x_hill, u_cmd = t_s[:-1], x_hill[:-1], u_cmd[:-1]
+    u = applied_thrust_N(u_cmd, sc['thrusters']['max_force_N'])
+    m = leo_metrics(t_s, x_hill, u, sc['spacecraft']['mass_kg'],
                     sc['thrusters']['max_force_N'], reference_period_s(sc),
                     sc['simulation']['control_dt_s'])
-    m.update({'scenario': sc.get('name', ''), 'samples': int(len(s.t_s)),
+    m.update({'scenario': sc.get('name', ''), 'samples': int(len(t_s)),
               'controller': sc.get('controller', {}).get('kind', '')})
     return m
