@@ -64,7 +64,8 @@ def test_graph_bag_interop_and_metrics_equal_in_process(graph_bag):
 
 
 def test_replayed_graph_states_drive_controller_to_recorded_commands(graph_bag, tmp_path):
-    env = ros_env()
+    import os
+    env = ros_env(1 + (os.getpid() + 61) % 100)
     ctrl = subprocess.Popen(_mpc_node_cmd('scenario:=leo_lqr', 'controller:=lqr'), env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rec = subprocess.Popen(recorder_cmd(tmp_path / 'replayed', 'topics:=[/orbit/thrust_cmd]'),

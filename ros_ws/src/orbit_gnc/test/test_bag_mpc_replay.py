@@ -8,6 +8,7 @@ equal the recorded one for the same stamp, bit for bit.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import subprocess
@@ -39,7 +40,7 @@ def _mpc_node_cmd(*params: str) -> list[str]:
 def test_replayed_states_reproduce_recorded_commands(tmp_path):
     pytest.importorskip('orbit_gnc.nodes.orbit_mpc_node')
     _sc, traj = _trajectory_bag(tmp_path / 'recorded', 'leo_lqr', 'lqr', 3000.0)
-    env = ros_env(1 + (hash(str(tmp_path)) % 200))
+    env = ros_env(1 + (os.getpid() + 37) % 100)
     ctrl = subprocess.Popen(_mpc_node_cmd('scenario:=leo_lqr', 'controller:=lqr'), env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rec = subprocess.Popen(recorder_cmd(tmp_path / 'replayed', 'topics:=[/orbit/thrust_cmd]'),

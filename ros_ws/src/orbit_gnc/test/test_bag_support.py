@@ -22,9 +22,13 @@ PYTHON = sys.executable
 
 
 def ros_env(domain_id: int | None = None) -> dict[str, str]:
-    """Environment with a private DDS domain and localhost-only discovery."""
+    """Environment with a private DDS domain and localhost-only discovery.
+
+    Domains stay in 1..100: Fast DDS ports of higher ids reach into the
+    ephemeral port range on Linux.
+    """
     env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 200)
+    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 100)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_LOCALHOST_ONLY', None)
     env['PYTHONUNBUFFERED'] = '1'

@@ -29,7 +29,7 @@ ONLY_TEST_TOPICS = 'topic_regex:=^/(orbit/|clock$|diagnostics$)'
 
 
 def _env() -> dict[str, str]:
-    return ros_env(1 + (os.getpid() * 7 + next(_DOMAINS)) % 200)
+    return ros_env(1 + (os.getpid() * 7 + next(_DOMAINS)) % 100)
 
 
 def _publish(env, count: int, rate_hz: float, *extra: str, timeout_s: float = 120) -> dict:
@@ -159,3 +159,25 @@ def test_play_to_a_subscriber_reproduces_the_bag(recorded, tmp_path):
     span_a = (a.end_ns - a.start_ns) * 1e-9
     span_b = (b.end_ns - b.start_ns) * 1e-9
     assert 0.3 * span_a <= span_b <= 0.5 * span_a + 1.0
+
+
+def test_play_clock_publishes_bag_time(recorded, tmp_path):
+    bag_a, _, _ = recorded
+    env = _env()
+    bag_b = tmp_path / 'clocked'
+    rec = subprocess.Popen(recorder_cmd(bag_b, 'topics:=[/clock,/orbit/thrust_cmd]'), env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        res = subprocess.run(cli_cmd('bag', 'play', str(bag_a), '--topics', '/orbit/thrust_cmd',
+                                     '--clock', '200', '--wait', '60'),
+                             env=env, capture_output=True, text=True, timeout=120)
+    finally:
+        stop(rec, signal.SIGINT)
+    assert res.returncode == 0, res.stderr
+    from orbit_gnc.bag.decode import decode
+    a = open_bag(bag_a)
+    clocks = [decode(m.data, m.type_name).clock for m in open_bag(bag_b).messages({'/clock'})]
+    ns = [c.sec * 1_000_000_000 + c.nanosec for c in clocks]
+    assert len(ns) >= 20                       # ~1 s of bag time at 200 Hz
+    assert ns == sorted(ns)                    # monotonic bag time
+    assert a.start_ns <= ns[0] and ns[-1] <= a.end_ns
