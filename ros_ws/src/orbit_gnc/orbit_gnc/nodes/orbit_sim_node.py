@@ -7,6 +7,7 @@ zero-order hold on the latest command, coast on a stale one).
 """
 from __future__ import annotations
 
+import copy
 import json
 import time
 
@@ -89,6 +90,10 @@ class OrbitSimNode(Node):
         p = self.params.declare()
         self.plant = LeoPlant.from_scenario(self.sc)
         self.plant.max_force_N = np.array(p['max_force_N'])
+        # One throw-away step on a copy: the core's propagator compiles (numba)
+        # on first use, ~0.1-0.2 s that would otherwise make the first
+        # real-time step late (measured: 185 ms instead of 100 ms at 1x).
+        copy.deepcopy(self.plant).step(np.zeros(3), p['control_dt_s'])
         self.dt_s = p['control_dt_s']
         self.n_steps = int(round(p['duration_s'] / self.dt_s))
         self.k = 0
