@@ -113,7 +113,8 @@ def play(bag: Bag, opts: PlayOptions, log=print) -> int:
             if not opts.loop or not rclpy.ok():
                 break
         # Reliable writers still hold unacknowledged samples: give them time.
-        time.sleep(0.5)
+        if rclpy.ok():
+            time.sleep(0.5)
         return sent
     finally:
         node.destroy_node()
@@ -132,6 +133,7 @@ def _wait_for_subscribers(pubs: dict, wait_s: float, log) -> None:
 
 
 def _play_once(bag: Bag, pubs: dict, clock_pub, opts: PlayOptions) -> int:
+    import rclpy
     from rosgraph_msgs.msg import Clock
     start_wall = time.monotonic()
     first_ns = None
@@ -139,6 +141,8 @@ def _play_once(bag: Bag, pubs: dict, clock_pub, opts: PlayOptions) -> int:
     clock_period = 1.0 / opts.clock_hz if opts.clock_hz > 0 else float('inf')
     sent = 0
     for m in bag.messages(set(pubs)):
+        if not rclpy.ok():
+            break   # Ctrl-C / SIGTERM: rclpy's handler shut the context down
         if first_ns is None:
             # Start the clock at the first message, not before opening the
             # file: reading the first chunk takes a while, and a late start
@@ -155,10 +159,12 @@ def _play_once(bag: Bag, pubs: dict, clock_pub, opts: PlayOptions) -> int:
                                                           1_000_000_000)
                 clock_pub.publish(msg)
                 next_clock_wall = now + clock_period
-            if now >= due:
+            if now >= due or not rclpy.ok():
                 break
             time.sleep(min(due - now, max(0.0, next_clock_wall - now), 0.01)
                        if clock_pub is not None else min(due - now, 0.01))
+        if not rclpy.ok():
+            break
         pubs[m.topic].publish(m.data)
         sent += 1
     return sent
