@@ -71,9 +71,9 @@ def test_plant_rejects_bad_commands_and_saturates(domain_id, tmp_path):
                                        if (v := values_of(m, 'orbit_sim_node: plant'))
                                        and v['step'] == str(STEPS)], 30)
         assert diag and int(diag[-1]['position_rejected_nan']) >= STEPS
-        # /clock carries simulated time, one tick per step.
+        # /clock carries simulated time, one tick per state published.
         clocks = [stamp_to_ns(m.clock) for m in obs.inbox['/clock']]
-        assert clocks and clocks == sorted(clocks) and clocks[-1] == 60_000_000_000 * (STEPS - 1)
+        assert clocks and clocks == sorted(clocks) and clocks[-1] == 60_000_000_000 * STEPS  # t_0 .. t_N
     finally:
         stop(plant)
         obs.close()

@@ -1,0 +1,48 @@
+"""DDS-free pieces of the graph: lockstep bookkeeping, domain picking, command lines."""
+from orbit_gnc.graph.domain import graph_environment, pick_free_domain_id
+from orbit_gnc.ros.lockstep import LockstepGate
+
+
+def test_gate_collects_rejects_and_times_out():
+    g = LockstepGate(['position', 'attitude'], timeout_s=1.0, lost_wait_s=0.1, resend_period_s=0.5)
+    g.begin(100, now_s=0.0)
+    assert g.offer('position', 99, 'old') == 'stale' and g.offer('position', 101, 'x') == 'future'
+    assert g.offer('position', 100, 'u') == 'accepted' and not g.complete()
+    assert not g.needs_resend(0.4) and g.needs_resend(0.6) and not g.needs_resend(0.7)  # once
+    assert g.expire(0.9) == [] and g.expire(1.0) == ['attitude']
+    assert g.complete() and g.received['attitude'] is None and g.timeouts == 1
+    g.begin(200, now_s=2.0)  # lost: only lost_wait_s for it now
+    g.offer('position', 200, 'u')
+    assert g.expire(2.05) == [] and g.expire(2.11) == ['attitude'] and g.timeouts == 1
+    g.begin(300, now_s=3.0)
+    g.offer('attitude', 300, 't')  # it is back
+    assert 'attitude' not in g.lost and g.recoveries == 1
+
+
+def test_domain_leases_are_exclusive_and_user_settings_win():
+    a, b = pick_free_domain_id(), pick_free_domain_id()
+    try:
+        assert a.domain_id != b.domain_id and 1 <= a.domain_id <= 101
+    finally:
+        a.release()
+        b.release()
+    env, lease = graph_environment(base={'ROS_DOMAIN_ID': '42', 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'})
+    assert lease is None and env['ROS_DOMAIN_ID'] == '42' and env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SUBNET'
+    env, lease = graph_environment(base={})
+    try:
+        assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST' and int(env['ROS_DOMAIN_ID']) == lease.domain_id
+    finally:
+        lease.release()
+
+
+def test_node_command_lines(tmp_path):
+    from orbit_gnc.graph.bringup import RunOptions, node_commands, prepare_scenario
+
+    opts = RunOptions('leo_mpc', 600.0, rate=10.0, bag=str(tmp_path / 'bag'))
+    sc = prepare_scenario(opts)
+    cmds = dict(node_commands(tmp_path / 'leo_mpc.yaml', sc, opts, tmp_path / 'r.json'))
+    assert list(cmds) == ['mcap_recorder_node', 'orbit_mpc_node', 'orbit_sim_node']
+    plant = ' '.join(cmds['orbit_sim_node'])
+    assert 'mode:=realtime' in plant and 'rate_factor:=10.0' in plant and 'wait_for_subscribers:=1' in plant
+    assert 'use_sim_time:=true' in ' '.join(cmds['orbit_mpc_node'])
+    assert f"output:={tmp_path / 'bag'}" in ' '.join(cmds['mcap_recorder_node'])
