@@ -10,17 +10,21 @@ def register(subparsers) -> None:
     ls = sub.add_parser('list', help='list nodes', description='Output a list of available nodes.')
     ls.add_argument('-a', '--all', action='store_true', help='also show hidden nodes')
     ls.add_argument('-c', '--count-nodes', action='store_true', help='only print the number of nodes')
-    ls.add_argument('--spin-time', type=float, default=1.5, help='discovery wait [s] (default 1.5)')
+    ls.add_argument('--spin-time', type=float, default=5.0,
+                    help='longest discovery wait [s] (default 5; ends earlier once the list is stable)')
     ls.set_defaults(func=cmd_list)
 
 
 def cmd_list(args) -> int:
     from orbit_gnc.ros.introspection import tool_node
 
-    with tool_node(args.spin_time) as node:
+    from orbit_gnc.ros.introspection import spin_until_stable
+
+    with tool_node() as node:
         me = node.get_fully_qualified_name()
-        names = sorted({n for n in node.get_fully_qualified_node_names() if n != me
-                        and (args.all or not n.rsplit('/', 1)[-1].startswith('_'))})
+        names = sorted(spin_until_stable(node, lambda: {
+            n for n in node.get_fully_qualified_node_names()
+            if n != me and (args.all or not n.rsplit('/', 1)[-1].startswith('_'))}, args.spin_time))
     if args.count_nodes:
         print(len(names))
     else:

@@ -16,7 +16,8 @@ def register(subparsers) -> None:
     ls = sub.add_parser('list', help='list topics', description='Output a list of available topics.')
     ls.add_argument('-t', '--show-types', action='store_true', help='also show the topic types')
     ls.add_argument('--include-hidden-topics', action='store_true', help='also show hidden topics')
-    ls.add_argument('--spin-time', type=float, default=1.5, help='discovery wait [s] (default 1.5)')
+    ls.add_argument('--spin-time', type=float, default=5.0,
+                    help='longest discovery wait [s] (default 5; ends earlier once the list is stable)')
     ls.set_defaults(func=cmd_list)
 
     echo = sub.add_parser('echo', help='print messages of a topic as YAML',
@@ -53,10 +54,12 @@ def _hidden(name: str) -> bool:
 
 
 def cmd_list(args) -> int:
-    from orbit_gnc.ros.introspection import tool_node
+    from orbit_gnc.ros.introspection import spin_until_stable, tool_node
 
-    with tool_node(args.spin_time) as node:
-        for name, types in sorted(node.get_topic_names_and_types()):
+    with tool_node() as node:
+        found = spin_until_stable(node, lambda: {(n, tuple(t)) for n, t in node.get_topic_names_and_types()},
+                                  args.spin_time)
+        for name, types in sorted(found):
             if _hidden(name) and not args.include_hidden_topics:
                 continue
             print(f"{name} [{', '.join(types)}]" if args.show_types else name)
@@ -130,10 +133,11 @@ def cmd_hz(args) -> int:
         if type_name is None:
             return 1
         stamps = []
-        # raw: the rate does not need the message decoded (as ros2 topic hz)
+        # Decoded, not raw=True as ros2 topic hz does: measured here, rclpy 7.1.6
+        # raw subscriptions delivered some topics twice and others not at all.
         node.create_subscription(message_class(type_name), args.topic_name,
                                  lambda _m: stamps.append(time.monotonic()),
-                                 _qos_for(node, args.topic_name), raw=True)
+                                 _qos_for(node, args.topic_name))
         start = time.monotonic()
         next_print = start + 1.0
         try:

@@ -42,6 +42,25 @@ def spin_for(node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
 
 
+def spin_until_stable(node, snapshot, max_s: float, settle_s: float = 2.0, min_s: float = 2.5):
+    """Spin until ``snapshot()`` is non-empty and unchanged for ``settle_s`` (or ``max_s``).
+
+    Without ros2cli's daemon every call discovers the graph afresh; a fixed
+    short wait returned partial lists: measured here, a busy node's name can
+    take 1.6 s to show up while its topics are already listed.
+    """
+    start = time.monotonic()
+    last, since = snapshot(), start
+    while time.monotonic() - start < max_s:
+        spin_for(node, 0.1)
+        now_value, now = snapshot(), time.monotonic()
+        if now_value != last:
+            last, since = now_value, now
+        elif last and now - since >= settle_s and now - start >= min_s:
+            break
+    return last
+
+
 def wait_for(node, predicate, timeout_s: float):
     """Spin until ``predicate()`` is truthy (returned) or the timeout passes (None)."""
     import rclpy
