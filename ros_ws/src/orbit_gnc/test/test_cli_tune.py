@@ -1,5 +1,6 @@
 """``orbit-gnc tune geo`` / ``campaign`` / ``experiment geo`` CLI modules (no rclpy)."""
 import json
+import subprocess
 import sys
 
 import yaml
@@ -16,7 +17,15 @@ def test_tune_writes_ros_params_file(tmp_path):
     kp = d['orbit_mpc_node']['ros__parameters']['pd_kp_force_N_per_m']
     assert len(kp) == 3 and all(0.1 <= v <= 20.0 for v in kp)
     assert len(d['attitude_pd_node']['ros__parameters']['kd_torque_Nms_per_rad']) == 3
-    assert 'rclpy' not in sys.modules
+
+
+def test_batch_commands_do_not_load_rclpy():
+    # In a fresh interpreter: other tests in this process may have imported rclpy already.
+    code = ("import sys; from orbit_gnc.cli.main import build_parser; "
+            "[build_parser([c]) for c in ('tune', 'campaign', 'experiment')]; "
+            "import orbit_gnc_core.experiments.leo, orbit_gnc_core.experiments.geo; "
+            "sys.exit(1 if 'rclpy' in sys.modules else 0)")
+    assert subprocess.run([sys.executable, '-c', code]).returncode == 0
 
 
 def test_campaign_and_single_case(tmp_path):
