@@ -85,7 +85,7 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
     common = {'scenario': str(sc_path)}
     cmds = []
     if opts.bag:
-        cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag})))
+        cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag, 'scenario_yaml': str(sc_path)})))
     ctrl = {**common, 'use_sim_time': True, **opts.controller_params}
     cmds.append((POSITION, [executable(POSITION)] + _ros_args(ctrl)))
     if 'attitude' in sc:
