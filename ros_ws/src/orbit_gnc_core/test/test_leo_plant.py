@@ -61,3 +61,15 @@ def test_invalid_scenario_values_are_refused():
         LeoPlant.from_scenario(deep_merge(SC, {'spacecraft': {'mass_kg': 0.0}}))
     with pytest.raises(ParameterError, match='reference_model'):
         LeoPlant.from_scenario(deep_merge(SC, {'reference_model': 'newtonian'}))
+
+
+@pytest.mark.parametrize('reference_model', ['keplerian', 'j2', 'j2_drag'])
+def test_compiled_accelerations_equal_the_numpy_force_model(reference_model):
+    from orbit_gnc_core.leo.fast_propagator import pair_perturbation, reference_accel
+    plant = LeoPlant.from_scenario(deep_merge(SC, {'reference_model': reference_model}))
+    plant.step([0.1, 0.0, -0.1], 600.0)
+    fm, y = plant.force_model, plant._rv.reshape(-1)
+    np.testing.assert_allclose(pair_perturbation(y, *plant._packed), fm.pair_perturbation(plant._rv),
+                               rtol=1e-12, atol=1e-20)
+    np.testing.assert_allclose(reference_accel(y, *plant._packed), fm.pair_rhs(plant._rv, np.zeros(3))[1, 3:],
+                               rtol=1e-13)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics.frames import hill_dcm, hill_to_eci_state
+from .fast_propagator import pack_force_model, pair_perturbation, reference_accel
 from .force_model import LeoForceModel
 
 
@@ -18,6 +19,7 @@ class DisturbanceModel:
 
     def __init__(self, force_model: LeoForceModel):
         self.force_model = force_model
+        self._packed = pack_force_model(force_model)
 
     @classmethod
     def from_scenario(cls, sc: dict) -> 'DisturbanceModel':
@@ -27,10 +29,10 @@ class DisturbanceModel:
         """d = C_hill_eci (a_p(chaser) - a_p(reference)) from the reference state and Hill state."""
         r_ref = np.asarray(r_ref_eci_m, dtype=float)
         v_ref = np.asarray(v_ref_eci_m_s, dtype=float)
-        rv_ref = np.concatenate((r_ref, v_ref))
+        y = np.empty(12)
+        y[6:9], y[9:12] = r_ref, v_ref
         # The Hill frame's rate includes the reference's own J2 (out-of-plane) acceleration.
-        a_ref = self.force_model.pair_rhs(np.vstack((rv_ref, rv_ref)), np.zeros(3))[1, 3:]
-        r_c, v_c = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float), a_ref)
-        pair = np.vstack((np.concatenate((r_c, v_c)), rv_ref))
-        a_pair = self.force_model.pair_perturbation(pair)
+        a_ref = reference_accel(y, *self._packed)
+        y[0:3], y[3:6] = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float), a_ref)
+        a_pair = pair_perturbation(y, *self._packed)
         return hill_dcm(r_ref, v_ref) @ (a_pair[0] - a_pair[1])

@@ -16,10 +16,10 @@ from numba import njit
 
 @njit(cache=True)
 def _accel(r0, r1, r2, v0, v1, v2, mu, re, j2, omega_e, ballistic, table, corotating,
-           use_j2, use_drag):
+           use_j2, use_drag, use_central=1.0):
     rr = r0 * r0 + r1 * r1 + r2 * r2
     r = math.sqrt(rr)
-    k = -mu / (rr * r)
+    k = -use_central * mu / (rr * r)
     a0, a1, a2 = k * r0, k * r1, k * r2
     if use_j2 > 0.0:
         f = use_j2 * 1.5 * j2 * mu * re * re / (rr * rr * r)
@@ -96,6 +96,29 @@ def rk4_pair(y0, a_hill_m_s2, duration_s, h_max_s, params, table, corotating):
         for j in range(12):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     return y
+
+
+@njit(cache=True)
+def pair_perturbation(y, params, table, corotating):
+    """(2, 3) perturbing accelerations [m/s^2] of chaser and reference; same as LeoForceModel.pair_perturbation."""
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
+                                                        params[3], params[4], params[5], params[6])
+    out = np.empty((2, 3))
+    for row, (use_j2, use_drag) in enumerate(((1.0, 1.0), (j2_ref, drag_ref))):
+        k = 6 * row
+        a = _accel(y[k], y[k + 1], y[k + 2], y[k + 3], y[k + 4], y[k + 5], mu, re, j2, omega_e,
+                   ballistic, table, corotating, use_j2, use_drag, 0.0)
+        for j in range(3):
+            out[row, j] = a[j]
+    return out
+
+
+@njit(cache=True)
+def reference_accel(y, params, table, corotating):
+    """Total acceleration [m/s^2] of the reference (rows 6..11 of y)."""
+    a = _accel(y[6], y[7], y[8], y[9], y[10], y[11], params[0], params[1], params[2], params[3],
+               params[4], table, corotating, params[5], params[6])
+    return np.array((a[0], a[1], a[2]))
 
 
 def pack_force_model(force_model):

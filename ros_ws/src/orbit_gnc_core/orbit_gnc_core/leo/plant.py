@@ -14,7 +14,7 @@ from ..dynamics.frames import eci_to_hill_relative, hill_dcm, hill_to_eci_state
 from ..dynamics.integrators import dop853_propagate, rk4_propagate
 from ..dynamics.kepler import elements_to_rv
 from ..validation import require_choice, require_positive, require_vector
-from .fast_propagator import pack_force_model, rk4_pair
+from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_pair
 from .force_model import LeoForceModel
 
 
@@ -84,7 +84,7 @@ class LeoPlant:
 
     def reference_accel_eci(self) -> np.ndarray:
         """Total acceleration of the reference [m/s^2] (gravity + what it feels)."""
-        return self.force_model.pair_rhs(self._rv, np.zeros(3))[1, 3:]
+        return reference_accel(self._rv.reshape(-1), *self._packed)
 
     def relative_state_hill(self) -> np.ndarray:
         """Exact Hill relative state [dx dy dz dvx dvy dvz] (m, m/s), from the two ECI states."""
@@ -94,7 +94,7 @@ class LeoPlant:
 
     def disturbance_hill(self) -> np.ndarray:
         """Modelled differential perturbation (chaser minus reference) [m/s^2], Hill axes."""
-        a_pair = self.force_model.pair_perturbation(self._rv)
+        a_pair = pair_perturbation(self._rv.reshape(-1), *self._packed)
         return hill_dcm(self._rv[1, :3], self._rv[1, 3:]) @ (a_pair[0] - a_pair[1])
 
     # -- stepping -----------------------------------------------------------
