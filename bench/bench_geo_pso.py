@@ -29,6 +29,34 @@ def solve_ivp_cost(prob, x):
     return float(np.linalg.norm(sol.y[0:3, -1]))
 
 
+def time_pyswarms_subset(prob, n_particles):
+    """One pyswarms GlobalBestPSO iteration over ``n_particles``, each simulated by solve_ivp.
+
+    Returns (seconds per simulation, label). pyswarms calls the objective once per
+    iteration with the whole swarm; here the objective loops over particles.
+    """
+    try:
+        from pyswarms.single import GlobalBestPSO
+    except ImportError:
+        rng = np.random.default_rng(0)
+        xs = prob.lower + rng.random((n_particles, prob.lower.size)) * (prob.upper - prob.lower)
+        t1 = time.perf_counter()
+        for x in xs:
+            solve_ivp_cost(prob, x)
+        return (time.perf_counter() - t1) / n_particles, 'solve_ivp loop (pyswarms not installed)'
+    calls = []
+
+    def swarm_cost(xs):
+        calls.append(len(xs))
+        return np.array([solve_ivp_cost(prob, x) for x in xs])
+
+    opt = GlobalBestPSO(n_particles=n_particles, dimensions=prob.lower.size,
+                        options={'c1': 2.0, 'c2': 2.0, 'w': 0.9}, bounds=(prob.lower, prob.upper))
+    t1 = time.perf_counter()
+    opt.optimize(swarm_cost, iters=1, verbose=False)
+    return (time.perf_counter() - t1) / max(1, sum(calls)), 'pyswarms GlobalBestPSO'
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--particles', type=int, default=500)
@@ -45,17 +73,7 @@ def main():
     c1 = os.times()
     cpu = (c1.user - c0.user) + (c1.system - c0.system)
     n_sims = r.n_evaluations
-    rng = np.random.default_rng(0)
-    xs = prob.lower + rng.random((a.subset, prob.lower.size)) * (prob.upper - prob.lower)
-    t1 = time.perf_counter()
-    for x in xs:
-        solve_ivp_cost(prob, x)
-    per_sim = (time.perf_counter() - t1) / a.subset
-    try:
-        import pyswarms  # noqa: F401  (the optimiser itself costs nothing next to the simulations)
-        ps = 'pyswarms GlobalBestPSO'
-    except ImportError:
-        ps = 'pyswarms (not installed)'
+    per_sim, ps = time_pyswarms_subset(prob, a.subset)
     ext = per_sim * n_sims
     rows = [('batched numba RK4 (this repo), 1 process', f'{n_sims}', f'{wall / n_sims * 1e3:.3f} ms', f'{wall:.1f} s (cpu {cpu:.1f} s)'),
             (f'{ps} + solve_ivp per particle, 1 process', f'{a.subset} timed', f'{per_sim:.2f} s', f'{ext / 3600:.1f} h (extrapolated)'),
