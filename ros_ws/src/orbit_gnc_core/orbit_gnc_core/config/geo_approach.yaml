@@ -58,6 +58,14 @@ simulation:
   per_km:
     duration_s: 1036800.0        # 12 days
     record_every_steps: 600
+graph:                           # the case `orbit-gnc launch geo_approach` runs, and the default of
+  gains: coupled                 # orbit_gnc_core.geo.closed_loop.run_closed_loop_geo (its reference)
+  gain_unit: per_m               # per_m: ~10 min approach, fits a short graph run; per_km: 12 days
+  coupling: lever_arm
+  attitude_case: calm
+  attitude_control: euler321     # euler321 (eq 28-29) | quaternion | off
+  orbital_rate_thrust_term: true # omega_RI (eq 12) includes the held thrust's out-of-plane part
+  duration_s: 3000.0
 pso:                             # table 1 defaults; w = (n_max - n)/n_max (print: N, typo)
   particles: 500
   iterations: 50

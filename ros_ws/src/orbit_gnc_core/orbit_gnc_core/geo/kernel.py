@@ -147,17 +147,14 @@ def _rhs(y, p, fx, fy, fz, tx, ty, tz, mu, with_att, dy, a_bi, a_br, w_ri):
 
 
 @njit(cache=True, error_model='numpy')
-def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
-    """ZOH commands at a step start: out = [F(3) ECI, T(3) body, rho_m, alpha, omega_BR(3)].
+def _force_law(y, p, with_att, out, a_bi):
+    """PD force, eq 26-27 per ECI axis, into out[0:3] (ECI) [N]; out[6] = |rho_p| [m].
 
-    Force, eq 26-27 per ECI axis, on the controlled point: the centre of mass, or with
-    the lever-arm coupling the body-fixed point d: rho_p = rho - A^T d,
-    rho_p' = rho' - A^T (omega x d).  Torque, eq 29 (3-2-1 angles, eq 28) or the
-    quaternion-error PD ``T = -2 K_P q_v - K_D omega_BR`` (q4 >= 0, no singularity).
+    On the controlled point: the centre of mass, or with the lever-arm coupling the
+    body-fixed point d: rho_p = rho - A^T d, rho_p' = rho' - A^T (omega x d).
+    ``a_bi`` must hold A(q) when ``with_att`` (the caller fills it with :func:`_dcm`).
     """
     mx = y[0]; my = y[1]; mz = y[2]; vx = y[3]; vy = y[4]; vz = y[5]
-    if with_att:
-        _dcm(y[12], y[13], y[14], y[15], a_bi)
     if with_att and p[19] == 2.0:
         dx = p[16]; dyy = p[17]; dz = p[18]
         wx = y[16]; wy = y[17]; wz = y[18]
@@ -172,16 +169,21 @@ def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
             else:
                 mz -= mx_i; vz -= mv_i
     fmax = p[21]
-    f0 = min(max(p[0] * mx + p[3] * vx, -fmax), fmax)
-    f1 = min(max(p[1] * my + p[4] * vy, -fmax), fmax)
-    f2 = min(max(p[2] * mz + p[5] * vz, -fmax), fmax)
-    out[0] = f0; out[1] = f1; out[2] = f2
-    out[3] = 0.0; out[4] = 0.0; out[5] = 0.0
+    out[0] = min(max(p[0] * mx + p[3] * vx, -fmax), fmax)
+    out[1] = min(max(p[1] * my + p[4] * vy, -fmax), fmax)
+    out[2] = min(max(p[2] * mz + p[5] * vz, -fmax), fmax)
     out[6] = math.sqrt(mx * mx + my * my + mz * mz)
-    out[7] = 0.0; out[8] = 0.0; out[9] = 0.0; out[10] = 0.0
-    eul[0] = 0.0; eul[1] = 0.0; eul[2] = 0.0
-    if not with_att:
-        return
+
+
+@njit(cache=True, error_model='numpy')
+def _torque_law(y, p, f0, f1, f2, out, a_bi, a_br, w_ri, eul):
+    """PD torque into out[3:6] (body) [N m]; out[7] = alpha, out[8:11] = omega_BR, eul = 3-2-1.
+
+    Eq 29 on the 3-2-1 angles of the body w.r.t. the chaser's orbital frame R (eq 28), or
+    the quaternion-error PD ``T = -2 K_P q_v - K_D omega_BR`` (q4 >= 0, no singularity),
+    by p[20] (0: off, torque zero; 1: euler321; 2: quaternion).  The rate of R (eq 12)
+    includes the out-of-plane part of the held force ``f`` (ECI) [N].  ``a_bi`` = A(q).
+    """
     _orbital(y, a_bi, a_br, w_ri, f0, f1, f2, p[15])
     obx = y[16] - (a_br[0, 1] * w_ri[1] + a_br[0, 2] * w_ri[2])
     oby = y[17] - (a_br[1, 1] * w_ri[1] + a_br[1, 2] * w_ri[2])
@@ -216,6 +218,45 @@ def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
 
 
 @njit(cache=True, error_model='numpy')
+def _control(y, p, with_att, out, a_bi, a_br, w_ri, eul):
+    """ZOH commands at a step start: out = [F(3) ECI, T(3) body, rho_m, alpha, omega_BR(3)].
+
+    The force law (:func:`_force_law`), then the torque law (:func:`_torque_law`) with
+    that force in the orbital-frame rate.
+    """
+    if with_att:
+        _dcm(y[12], y[13], y[14], y[15], a_bi)
+    _force_law(y, p, with_att, out, a_bi)
+    out[3] = 0.0; out[4] = 0.0; out[5] = 0.0
+    out[7] = 0.0; out[8] = 0.0; out[9] = 0.0; out[10] = 0.0
+    eul[0] = 0.0; eul[1] = 0.0; eul[2] = 0.0
+    if not with_att:
+        return
+    _torque_law(y, p, out[0], out[1], out[2], out, a_bi, a_br, w_ri, eul)
+
+
+@njit(cache=True, error_model='numpy')
+def _rk4_step(yb, p, fx, fy, fz, tx, ty, tz, mu, dt, with_att, k1, k2, k3, k4, ys, a_bi, a_br, w_ri):
+    """One RK4 step of ``dt`` [s] in place under held F (ECI) and T (body); renormalises q."""
+    _rhs(yb, p, fx, fy, fz, tx, ty, tz, mu, with_att, k1, a_bi, a_br, w_ri)
+    for k in range(N_STATE):
+        ys[k] = yb[k] + 0.5 * dt * k1[k]
+    _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k2, a_bi, a_br, w_ri)
+    for k in range(N_STATE):
+        ys[k] = yb[k] + 0.5 * dt * k2[k]
+    _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k3, a_bi, a_br, w_ri)
+    for k in range(N_STATE):
+        ys[k] = yb[k] + dt * k3[k]
+    _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k4, a_bi, a_br, w_ri)
+    for k in range(N_STATE):
+        yb[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+    if with_att:
+        qn = math.sqrt(yb[12] ** 2 + yb[13] ** 2 + yb[14] ** 2 + yb[15] ** 2)
+        for k in range(12, 16):
+            yb[k] /= qn
+
+
+@njit(cache=True, error_model='numpy')
 def rhs_one(y, p, force_eci_N, torque_body_Nm, mu, with_att):
     """Python-callable right-hand side (tests compare it with the numpy references)."""
     dy = np.zeros(N_STATE)
@@ -232,6 +273,40 @@ def control_one(y, p, with_att):
     a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
     _control(y, p, with_att, out, a_bi, a_br, w_ri, eul)
     return out, eul
+
+
+@njit(cache=True, error_model='numpy')
+def force_law_one(y, p, with_att):
+    """Python-callable PD force: returns (force_eci_N (3), controlled-point range [m])."""
+    out = np.zeros(11)
+    a_bi = np.zeros((3, 3))
+    if with_att:
+        _dcm(y[12], y[13], y[14], y[15], a_bi)
+    _force_law(y, p, with_att, out, a_bi)
+    return out[0:3].copy(), out[6]
+
+
+@njit(cache=True, error_model='numpy')
+def torque_law_one(y, p, force_eci_N):
+    """Python-callable PD torque: returns (out(11) with out[3:11] filled, euler(3))."""
+    out = np.zeros(11); eul = np.zeros(3)
+    a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
+    _dcm(y[12], y[13], y[14], y[15], a_bi)
+    _torque_law(y, p, force_eci_N[0], force_eci_N[1], force_eci_N[2], out, a_bi, a_br, w_ri, eul)
+    return out, eul
+
+
+@njit(cache=True, error_model='numpy')
+def rk4_step_one(y, p, force_eci_N, torque_body_Nm, mu, dt, with_att):
+    """Python-callable RK4 step (the batch kernel's own step): returns the new state."""
+    yb = y.copy()
+    k1 = np.empty(N_STATE); k2 = np.empty(N_STATE); k3 = np.empty(N_STATE); k4 = np.empty(N_STATE)
+    ys = np.empty(N_STATE)
+    a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
+    _rk4_step(yb, p, force_eci_N[0], force_eci_N[1], force_eci_N[2], torque_body_Nm[0],
+              torque_body_Nm[1], torque_body_Nm[2], mu, dt, with_att, k1, k2, k3, k4, ys,
+              a_bi, a_br, w_ri)
+    return yb
 
 
 @njit(cache=True, error_model='numpy')
@@ -288,22 +363,8 @@ def _run_one(yb, p, mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_
         met[2] += fn * dt / p[15]
         met[5] = max(met[5], tn)
         met[9] += tn * dt
-        _rhs(yb, p, fx, fy, fz, tx, ty, tz, mu, with_att, k1, a_bi, a_br, w_ri)
-        for k in range(N_STATE):
-            ys[k] = yb[k] + 0.5 * dt * k1[k]
-        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k2, a_bi, a_br, w_ri)
-        for k in range(N_STATE):
-            ys[k] = yb[k] + 0.5 * dt * k2[k]
-        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k3, a_bi, a_br, w_ri)
-        for k in range(N_STATE):
-            ys[k] = yb[k] + dt * k3[k]
-        _rhs(ys, p, fx, fy, fz, tx, ty, tz, mu, with_att, k4, a_bi, a_br, w_ri)
-        for k in range(N_STATE):
-            yb[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
-        if with_att:
-            qn = math.sqrt(yb[12] ** 2 + yb[13] ** 2 + yb[14] ** 2 + yb[15] ** 2)
-            for k in range(12, 16):
-                yb[k] /= qn
+        _rk4_step(yb, p, fx, fy, fz, tx, ty, tz, mu, dt, with_att, k1, k2, k3, k4, ys,
+                  a_bi, a_br, w_ri)
     met[0] = t_out + dt if met[7] < approach_radius_m else np.nan
     if with_att and met[8] * math.pi / 180.0 <= settle_angle_rad:
         met[4] = t_unsettled + dt

@@ -106,3 +106,26 @@ def relative_accel_eci(rho_eci_m, r_t_eci_m, force_eci_n, mass_kg, mu_m3_s2):
     nc = np.linalg.norm(r_c, axis=-1, keepdims=True)
     return (-mu_m3_s2 * r_t / nt**3 + mu_m3_s2 * r_c / nc**3
             - np.asarray(force_eci_n) / np.asarray(mass_kg)[..., None])
+
+
+def from_lvlh(rho_lvlh_m, rho_dot_lvlh_m_s, r_t_eci_m, v_t_eci_m_s):
+    """Inverse of :func:`to_lvlh`: the relative state in ECI from its LVLH form.
+
+    ``rho = C^T rho_L``, ``rho_dot = C^T rho_dot_L + omega x rho`` with the same
+    Keplerian ``omega = (r x v)/r^2``.  Batch-ready over leading axes.
+    """
+    c = lvlh_dcm(r_t_eci_m, v_t_eci_m_s)
+    r_t = np.asarray(r_t_eci_m, dtype=float)
+    w = np.cross(r_t, v_t_eci_m_s) / np.sum(r_t * r_t, axis=-1, keepdims=True)
+    rho = np.einsum('...ji,...j->...i', c, rho_lvlh_m)
+    return rho, np.einsum('...ji,...j->...i', c, rho_dot_lvlh_m_s) + np.cross(w, rho)
+
+
+def lvlh_vector_to_eci(v_lvlh, r_t_eci_m, v_t_eci_m_s):
+    """A free vector (force) from target-LVLH axes to ECI axes: ``C^T v``."""
+    return np.einsum('...ji,...j->...i', lvlh_dcm(r_t_eci_m, v_t_eci_m_s), v_lvlh)
+
+
+def eci_vector_to_lvlh(v_eci, r_t_eci_m, v_t_eci_m_s):
+    """A free vector (force) from ECI axes to target-LVLH axes: ``C v``."""
+    return np.einsum('...ij,...j->...i', lvlh_dcm(r_t_eci_m, v_t_eci_m_s), v_eci)

@@ -1,0 +1,72 @@
+"""GEO run metrics from a lockstep trajectory, with the batch kernel's definitions.
+
+The kernel (:func:`orbit_gnc_core.geo.kernel._run_one`) computes its metrics inline;
+this is the same bookkeeping over a logged trajectory (states at t_0..t_N, commands
+held over [t_k, t_k+1)), so the in-process loop and the node graph report alike.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import kernel as K
+
+
+def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> dict:
+    """Metrics of ``K.METRIC_NAMES`` (None where not reached).
+
+    Parameters
+    ----------
+    params : (P_COLS,) kernel parameter row of the run (coupling, lever arm, mass)
+    t_s : (N+1,) sample times [s]; states : (N+1, 22) kernel states
+    force_N : (N, 3) applied force (any orthonormal axes: norms only) [N]
+    torque_N_m : (N, 3) applied torque, body axes [N m]
+    """
+    sim = sc['simulation']
+    p = np.asarray(params, float)
+    y_all = np.asarray(states, float)
+    f = np.linalg.norm(np.asarray(force_N, float), axis=1)
+    tq = np.linalg.norm(np.asarray(torque_N_m, float), axis=1)
+    t = np.asarray(t_s, float)
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    radius, settle = float(sim['approach_radius_m']), math.radians(float(sim['settle_angle_deg']))
+    singular = math.radians(float(sim['euler_warn_deg']))
+    m = dict.fromkeys(K.METRIC_NAMES, 0.0)
+    t_out = t_uns = -dt
+    n = len(t) - 1
+    for k in range(n + 1):
+        y = y_all[k]
+        _, rng = K.force_law_one(y, p, True)
+        out, eul = K.torque_law_one(y, p, np.zeros(3))
+        if not (np.linalg.norm(y[0:3]) < float(sim['diverge_radius_m']) and np.all(np.isfinite(y))):
+            m.update(diverged=True, approach_time_s=None, attitude_settle_time_s=None)
+            return _finish(m)
+        if rng >= radius:
+            t_out = t[k]
+        if out[7] > settle:
+            t_uns = t[k]
+        if abs(eul[1]) > singular:
+            m['euler_singular_steps'] += 1
+        h = np.cross(y[6:9], y[9:12])
+        m['max_out_of_plane_m'] = max(m['max_out_of_plane_m'], abs(y[0:3] @ h) / np.linalg.norm(h))
+        m['final_range_m'] = float(rng)
+        m['final_attitude_error_deg'] = float(out[7]) * 180.0 / math.pi
+        if k == n:
+            break
+        m['peak_force_N'] = max(m['peak_force_N'], f[k])
+        m['delta_v_m_s'] += f[k] * dt / p[15]
+        m['peak_torque_Nm'] = max(m['peak_torque_Nm'], tq[k])
+        m['torque_impulse_Nms'] += tq[k] * dt
+    m['diverged'] = False
+    m['approach_time_s'] = t_out + dt if m['final_range_m'] < radius else None
+    m['attitude_settle_time_s'] = (t_uns + dt if m['final_attitude_error_deg'] * math.pi / 180.0
+                                   <= settle else None)
+    return _finish(m)
+
+
+def _finish(m: dict) -> dict:
+    out = {k: (None if v is None else float(v)) for k, v in m.items()}
+    out['diverged'] = bool(m['diverged'])
+    out['euler_singular_steps'] = int(m['euler_singular_steps'])
+    return out
