@@ -8,7 +8,7 @@ import sys
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         'launch', help='start a scenario as a ROS 2 node graph',
-        description='Start every node of SCENARIO (leo_mpc, leo_lqr, or a YAML path) as its own '
+        description='Start every node of SCENARIO (leo_mpc, leo_lqr, geo_approach, or a YAML path) as its own '
                     'process, run to the scenario end (lockstep, or real time with --rate), '
                     'stop everything and print the metrics. Uses a free ROS_DOMAIN_ID and '
                     'localhost-only discovery unless ROS_DOMAIN_ID / '
@@ -21,6 +21,8 @@ def register(subparsers) -> None:
     p.add_argument('--domain-id', type=int, metavar='N', help='ROS_DOMAIN_ID (default: a free one)')
     p.add_argument('--controller', choices=('mpc', 'lqr', 'lqr_saturated', 'pd'),
                    help="override the scenario's position controller")
+    p.add_argument('--params-file', metavar='FILE',
+                   help='ROS 2 parameter YAML for the controllers (e.g. the gains of orbit-gnc tune geo)')
     p.add_argument('--run-dir', metavar='DIR', help='where logs and the trajectory go (default: a temp dir)')
     p.add_argument('--json', action='store_true', help='print the metrics as JSON')
     p.set_defaults(func=run)
@@ -46,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         print(f'orbit-gnc launch: {error}', file=sys.stderr)
         return 2
     opts = RunOptions(args.scenario, args.duration, args.rate, args.bag, args.domain_id,
-                      args.controller, run_dir=args.run_dir)
+                      args.controller, run_dir=args.run_dir, params_file=args.params_file)
     try:
         res = run_graph(opts, on_started=lambda g: print(
             f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']} "
@@ -63,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     m = metrics_of(res.result, res.scenario)
     r = res.result
     summary = {'scenario': res.scenario['name'], 'mode': r['mode'], 'steps': r['steps'],
-               'final_position_error_m': float(sum(v * v for v in r['x_hill'][-1][:3]) ** 0.5),
+               'final_position_error_m': float(sum(v * v for v in r.get('x_hill', r.get('x_lvlh'))[-1][:3])
+                                               ** 0.5),
                'coast_steps': r['coast_steps'], 'controller_timeouts': r['timeouts'],
                **m, 'domain_id': res.domain_id, 'trajectory': str(res.run_dir / 'result.json')}
     if args.bag:

@@ -33,6 +33,8 @@ class RunOptions:
     controller: str | None = None      # override of the scenario's controller.kind
     plant_params: dict = field(default_factory=dict)
     controller_params: dict = field(default_factory=dict)
+    attitude_params: dict = field(default_factory=dict)
+    params_file: str | None = None     # ROS 2 parameter YAML for the controllers (orbit-gnc tune)
     run_dir: str | None = None
     timeout_s: float = 3600.0
     overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
@@ -50,22 +52,39 @@ class RunResult:
 
 def prepare_scenario(opts: RunOptions) -> dict:
     """The scenario as the nodes and the in-process core will both see it."""
-    from orbit_gnc_core.scenario import load_scenario
+    from orbit_gnc_core.scenario import deep_merge, load_scenario
 
-    from orbit_gnc_core.scenario import deep_merge
+    from orbit_gnc.ros.startup import LEO_KEYS, is_geo
 
+    if is_geo(load_scenario(opts.scenario)):
+        return _prepare_geo(opts)
     overrides = dict(opts.overrides)
     if opts.duration_s is not None:
         overrides = deep_merge(overrides, {'simulation': {'duration_s': float(opts.duration_s)}})
     if opts.controller is not None:
         overrides = deep_merge(overrides, {'controller': {'kind': opts.controller}})
-    from orbit_gnc.ros.startup import LEO_KEYS
-
     sc = load_scenario(opts.scenario, overrides)
     missing = [k for k in LEO_KEYS if k not in sc]
     if missing:
         raise ValueError(f'scenario {opts.scenario!r} is not a LEO scenario (lacks {missing}): '
-                         f'the node graph runs leo_mpc, leo_lqr and other LEO scenarios for now')
+                         f'the node graph runs LEO scenarios (leo_mpc, leo_lqr) and geo_approach')
+    return sc
+
+
+def _prepare_geo(opts: RunOptions) -> dict:
+    """GEO: the scenario's ``graph`` case runs (``--duration`` sets its length)."""
+    from orbit_gnc_core.geo.case import resolve_case
+    from orbit_gnc_core.geo.scenario import load_geo_scenario
+    from orbit_gnc_core.scenario import deep_merge
+
+    if opts.controller not in (None, 'pd'):
+        raise ValueError(f'--controller={opts.controller} is invalid for {opts.scenario}: allowed pd '
+                         f'(the GEO approach flies the PD force law, eq 26-27)')
+    overrides = dict(opts.overrides)
+    if opts.duration_s is not None:
+        overrides = deep_merge(overrides, {'graph': {'duration_s': float(opts.duration_s)}})
+    sc = load_geo_scenario(opts.scenario, overrides)
+    resolve_case(sc)  # refuse a bad case before any process starts
     return sc
 
 
@@ -80,6 +99,12 @@ def _ros_args(params: dict) -> list[str]:
     return args
 
 
+def is_geo(sc: dict) -> bool:
+    from orbit_gnc.ros.startup import is_geo as _is_geo
+
+    return _is_geo(sc)
+
+
 def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) -> list:
     """[(name, argv)] in start order: recorder, controllers, plant last."""
     common = {'scenario': str(sc_path)}
@@ -87,9 +112,11 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
     if opts.bag:
         cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag, 'scenario_yaml': str(sc_path)})))
     ctrl = {**common, 'use_sim_time': True, **opts.controller_params}
-    cmds.append((POSITION, [executable(POSITION)] + _ros_args(ctrl)))
-    if 'attitude' in sc:
-        cmds.append((ATTITUDE, [executable(ATTITUDE)] + _ros_args({**common, 'use_sim_time': True})))
+    params_file = ['--params-file', opts.params_file] if opts.params_file else []
+    cmds.append((POSITION, [executable(POSITION)] + _ros_args(ctrl) + params_file))
+    if 'attitude' in sc or is_geo(sc):
+        att = {**common, 'use_sim_time': True, **opts.attitude_params}
+        cmds.append((ATTITUDE, [executable(ATTITUDE)] + _ros_args(att) + params_file))
     plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
              'result_path': str(result_path), 'wait_for_subscribers': 1 if opts.bag else 0}
     if opts.rate is not None:
@@ -136,8 +163,14 @@ def run_graph(opts: RunOptions, on_started=None) -> RunResult:
 
 
 def metrics_of(result: dict, sc: dict) -> dict:
-    """The core's LEO metrics of a graph run's trajectory."""
+    """The core's metrics of a graph run's trajectory (LEO, or GEO with the kernel's definitions)."""
     import numpy as np
+
+    if is_geo(sc):
+        from orbit_gnc_core.geo.metrics import trajectory_metrics
+
+        return trajectory_metrics(sc, result['params'], result['t_s'], result['states'],
+                                  result['u_lvlh_N'], result['torque_body_N_m'])
     from orbit_gnc_core.constants import earth_constants
     from orbit_gnc_core.metrics import leo_metrics
 

@@ -1,8 +1,9 @@
 """attitude_pd_node: attitude controller. Odometry (attitude) in, WrenchStamped torque out.
 
-The law is the core's quaternion-error PD
-(``orbit_gnc_core.attitude.quaternion_pd``) until paper 001's PD (eq 28-29)
-lands in the core. The commanded attitude is a parameter; gains, limits and
+On a LEO scenario the law is the core's quaternion-error PD
+(``orbit_gnc_core.attitude.quaternion_pd``); on a GEO scenario it is paper
+001's PD (eq 28-29, 3-2-1 Euler angles to the orbital frame) or its
+quaternion-error variant (:mod:`orbit_gnc.nodes.geo_attitude`). The commanded attitude is a parameter; gains, limits and
 the command may change at run time (used from the next state on).
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ from orbit_gnc.ros.conversions import odometry_attitude, set_vector3, stamp_to_n
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
-from orbit_gnc.ros.startup import load_scenario_param
+from orbit_gnc.ros.startup import is_geo, load_scenario_param
 
 
 def param_specs(sc: dict) -> list[ParamSpec]:
@@ -40,6 +41,11 @@ class AttitudePdNode(Node):
     def __init__(self):
         super().__init__('attitude_pd_node')
         self.sc = load_scenario_param(self)
+        if is_geo(self.sc):  # paper 001's PD torque law (eq 28-29), or the quaternion-error PD
+            from orbit_gnc.nodes.geo_attitude import GeoAttitudeAdapter
+
+            self.geo = GeoAttitudeAdapter(self, self.sc)
+            return
         self.params = ParameterTable(self, param_specs(self.sc), on_change=self._on_param)
         self.params.declare()
         self.law = self._build()

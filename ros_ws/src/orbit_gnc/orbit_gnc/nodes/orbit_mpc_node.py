@@ -1,5 +1,8 @@
 """orbit_mpc_node: position controller (MPC, LQR or PD from the core) as a ROS node.
 
+On a GEO scenario the node runs the PD force law of paper 001 instead
+(:mod:`orbit_gnc.nodes.geo_position`).
+
 Subscribes the relative state (nav_msgs/Odometry, Hill frame) and, when the
 law uses disturbance feed-forward, the reference ECI state (the controller's
 own J2 + drag model needs the reference ephemeris, as in the core's
@@ -27,7 +30,7 @@ from orbit_gnc.ros.conversions import odometry_pv, set_vector3, stamp_to_ns
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
-from orbit_gnc.ros.startup import load_scenario_param
+from orbit_gnc.ros.startup import is_geo, load_scenario_param
 
 KINDS = ('mpc', 'lqr', 'lqr_saturated', 'pd')
 # Node parameter -> scenario key it overrides (the core reads the scenario).
@@ -71,6 +74,11 @@ class OrbitMpcNode(Node):
     def __init__(self):
         super().__init__('orbit_mpc_node')
         self.base_sc = load_scenario_param(self)
+        if is_geo(self.base_sc):  # the GEO approach: the PD force law of paper 001
+            from orbit_gnc.nodes.geo_position import GeoPositionAdapter
+
+            self.geo = GeoPositionAdapter(self, self.base_sc)
+            return
         self.params = ParameterTable(self, param_specs(self.base_sc), on_change=self._on_param)
         self.params.declare()
         try:

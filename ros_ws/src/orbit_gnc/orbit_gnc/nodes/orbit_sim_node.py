@@ -1,7 +1,9 @@
 """orbit_sim_node: the plant. Owns simulated time, publishes /clock and the states.
 
-A thin adapter around ``orbit_gnc_core.leo.plant.LeoPlant``: parameters in,
-core object, messages out. Stepping is lockstep (default; see
+A thin adapter around ``orbit_gnc_core.leo.plant.LeoPlant`` (LEO scenarios) or
+``orbit_gnc_core.geo.plant.GeoPlant`` (GEO: relative translation in the
+target's ``lvlh`` frame + attitude, torque from attitude_pd_node): parameters
+in, core object, messages out. Stepping is lockstep (default; see
 ``orbit_gnc.ros.lockstep``) or real time (wall-clock timer at ``rate_factor``,
 zero-order hold on the latest command, coast on a stale one).
 """
@@ -26,10 +28,10 @@ from orbit_gnc.ros.commands import CommandChecker
 from orbit_gnc.ros.conversions import fill_odometry_attitude, fill_odometry_pv, ns_to_stamp, \
     seconds_to_ns, set_vector3
 from orbit_gnc.ros.lockstep import LockstepGate
-from orbit_gnc.ros.params import ParamSpec, ParameterTable
+from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
-from orbit_gnc.ros.startup import load_scenario_param
+from orbit_gnc.ros.startup import is_geo, load_scenario_param
 
 # Which topic each controller kind reads and which command it answers with.
 CONTROLLERS = {
@@ -38,22 +40,31 @@ CONTROLLERS = {
 }
 
 
-def param_specs(sc: dict) -> list[ParamSpec]:
+def param_specs(sc: dict, case: dict | None = None) -> list[ParamSpec]:
+    """The plant's parameters; ``case`` (GEO, ``orbit_gnc_core.geo.case``) swaps in its model."""
     sim = sc['simulation']
-    dt = float(sim['control_dt_s'])
-    ctrl = ['position'] + (['attitude'] if 'attitude' in sc else [])
-    return [
+    if case is None:
+        dt, duration = float(sim['control_dt_s']), float(sim['duration_s'])
+        ctrl = ['position'] + (['attitude'] if 'attitude' in sc else [])
+        limits = [ParamSpec('max_force_N', [float(f) for f in sc['thrusters']['max_force_N']],
+                            'per-axis thrust limit applied by the plant [N], Hill axes', lo=0.0,
+                            hi=1.0e4, length=3)]
+    else:
+        from orbit_gnc.ros.geo_params import plant_specs
+
+        dt, duration = float(sim['dt_s']), case['duration_s']
+        ctrl = ['position', 'attitude']
+        limits = plant_specs(sc, case)
+    return limits + [
         ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True),
         ParamSpec('mode', 'lockstep', 'lockstep: wait for every controller each step; '
                   'realtime: wall-clock timer with zero-order hold', choices=('lockstep', 'realtime'),
                   read_only=True),
         ParamSpec('rate_factor', 1.0, 'realtime mode: simulated seconds per wall second',
                   lo=0.01, hi=100000.0),
-        ParamSpec('duration_s', float(sim['duration_s']), 'simulated run length [s]',
+        ParamSpec('duration_s', duration, 'simulated run length [s]',
                   lo=0.0, hi=1.0e8, read_only=True),
         ParamSpec('control_dt_s', dt, 'control step (ZOH) [s]', lo=1.0e-3, hi=3600.0, read_only=True),
-        ParamSpec('max_force_N', [float(f) for f in sc['thrusters']['max_force_N']],
-                  'per-axis thrust limit applied by the plant [N], Hill axes', lo=0.0, hi=1.0e4, length=3),
         ParamSpec('controllers', ctrl, 'controllers the plant waits for each lockstep step',
                   choices=tuple(CONTROLLERS), read_only=True),
         ParamSpec('command_timeout_s', 5.0, 'lockstep: wall-clock wait for a command before the '
@@ -83,17 +94,34 @@ class OrbitSimNode(Node):
 
     def __init__(self):
         super().__init__('orbit_sim_node')
-        from orbit_gnc_core.leo.plant import LeoPlant
-
         self.sc = load_scenario_param(self)
-        self.params = ParameterTable(self, param_specs(self.sc), on_change=self._on_param)
+        self.geo = is_geo(self.sc)
+        case = None
+        if self.geo:
+            from orbit_gnc.ros.geo_params import node_case
+
+            try:
+                case = node_case(self, self.sc)
+            except ValueError as exc:
+                raise StartupParameterError(f'orbit_sim_node: {exc}')
+        self.params = ParameterTable(self, param_specs(self.sc, case), on_change=self._on_param)
         p = self.params.declare()
-        self.plant = LeoPlant.from_scenario(self.sc)
+        self.frame_rel = T.FRAME_LVLH if self.geo else T.FRAME_HILL
+        if self.geo:
+            from orbit_gnc_core.geo.plant import GeoPlant
+
+            case.update(coupling=p['coupling'], attitude_case=p['attitude_case'])
+            self.plant = GeoPlant.from_scenario(self.sc, case)
+            self.plant.max_torque_N_m = np.array(p['max_torque_N_m'])
+        else:
+            from orbit_gnc_core.leo.plant import LeoPlant
+
+            self.plant = LeoPlant.from_scenario(self.sc)
         self.plant.max_force_N = np.array(p['max_force_N'])
         # One throw-away step on a copy: the core's propagator compiles (numba)
         # on first use, ~0.1-0.2 s that would otherwise make the first
         # real-time step late (measured: 185 ms instead of 100 ms at 1x).
-        copy.deepcopy(self.plant).step(np.zeros(3), p['control_dt_s'])
+        self._plant_step(copy.deepcopy(self.plant), np.zeros(3), np.zeros(3), p['control_dt_s'])
         self.dt_s = p['control_dt_s']
         self.n_steps = int(round(p['duration_s'] / self.dt_s))
         self.k = 0
@@ -110,13 +138,13 @@ class OrbitSimNode(Node):
         self.pub_dist = self.create_publisher(AccelStamped, T.DISTURBANCE, STATE_QOS)
         self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Messages are allocated once and refilled: construction costs ~10 us each.
-        self.msg_rel = self._odom(T.FRAME_HILL, T.FRAME_CHASER)
+        self.msg_rel = self._odom(self.frame_rel, T.FRAME_CHASER)
         self.msg_att = self._odom(T.FRAME_ECI, 'body')
         self.msg_att.pose.pose.orientation.w = 1.0
         self.msg_chaser = self._odom(T.FRAME_ECI, T.FRAME_CHASER)
         self.msg_ref = self._odom(T.FRAME_ECI, T.FRAME_REFERENCE)
         self.msg_dist = AccelStamped()
-        self.msg_dist.header.frame_id = T.FRAME_HILL
+        self.msg_dist.header.frame_id = self.frame_rel
         self.msg_clock = ClockMsg()
 
         self.checkers = {}
@@ -124,15 +152,18 @@ class OrbitSimNode(Node):
         self.latest = {}  # realtime: name -> (stamp_ns, vector)
         for name in self.controllers:
             spec = CONTROLLERS[name]
-            self.checkers[name] = CommandChecker(spec['frame'], spec['field'])
+            frame = T.FRAME_LVLH if (self.geo and name == 'position') else spec['frame']
+            self.checkers[name] = CommandChecker(frame, spec['field'])
             self.subs[name] = self.create_subscription(
                 WrenchStamped, spec['cmd_topic'], lambda m, n=name: self._on_command(n, m), COMMAND_QOS)
         self.gate = LockstepGate(self.controllers, p['command_timeout_s'], p['lost_wait_s'],
                                  p['resend_period_s'])
 
         self.t_log = [0.0]
-        self.x_log = [self.plant.relative_state_hill().tolist()]
+        self.x_log = [self._relative_state().tolist()]
         self.u_log = []
+        self.torque_log = []
+        self.state_log = [self.plant.state().tolist()] if self.geo else None
         self.tick_wall_s = []
         self.coast_steps = 0
         self.started = False
@@ -159,10 +190,21 @@ class OrbitSimNode(Node):
         # time.monotonic: rclpy's Clock.now() costs ~100 us a call here.
         return time.monotonic()
 
+    def _relative_state(self) -> np.ndarray:
+        return self.plant.relative_state_lvlh() if self.geo else self.plant.relative_state_hill()
+
+    def _plant_step(self, plant, force, torque, dt_s):
+        """Step a plant with held commands; returns (applied force, applied torque or None)."""
+        if self.geo:
+            return plant.step(force, torque, dt_s)
+        return plant.step(force, dt_s), None
+
     def _on_param(self, name, value):
         # Allowed run-time changes are read on the next step.
         if name == 'max_force_N':
             self.plant.max_force_N = np.array(value)
+        elif name == 'max_torque_N_m':
+            self.plant.max_torque_N_m = np.array(value)
         elif name in ('command_timeout_s', 'lost_wait_s', 'resend_period_s'):
             setattr(self.gate, {'command_timeout_s': 'timeout_s'}.get(name, name), value)
         elif name == 'rate_factor' and self.step_timer is not None:
@@ -178,7 +220,10 @@ class OrbitSimNode(Node):
             return False
         # Every reader the graph shows on the lockstep topics must be matched
         # (a feed-forward controller also reads the reference ephemeris).
-        for pub, topic in ((self.pub_rel, T.RELATIVE_STATE), (self.pub_ref, T.REFERENCE_ECI)):
+        pairs = [(self.pub_rel, T.RELATIVE_STATE), (self.pub_ref, T.REFERENCE_ECI)]
+        if self.geo:  # the GEO controllers also read the attitude and the chaser's orbit
+            pairs += [(self.pub_att, T.ATTITUDE), (self.pub_chaser, T.CHASER_ECI)]
+        for pub, topic in pairs:
             if pub.get_subscription_count() < self.count_subscribers(topic):
                 return False
         return 'attitude' not in self.controllers or self.pub_att.get_subscription_count() >= 1
@@ -201,9 +246,17 @@ class OrbitSimNode(Node):
         fill_odometry_pv(self.msg_rel, x[:3], x[3:], t_ns)
         self.pub_rel.publish(self.msg_rel)
         if essential_only or self.pub_att.get_subscription_count():
-            # The LEO core has no attitude model: attitude is held (identity, at rest).
-            fill_odometry_attitude(self.msg_att, (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), t_ns)
+            if self.geo:
+                q, w = self.plant.quaternion_xyzw(), self.plant.omega_body_rad_s()
+            else:  # the LEO core has no attitude model: attitude is held (identity, at rest)
+                q, w = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+            fill_odometry_attitude(self.msg_att, q, w, t_ns)
             self.pub_att.publish(self.msg_att)
+        if self.geo and (essential_only or self.pub_chaser.get_subscription_count()):
+            # GEO: the attitude law needs the chaser's orbit (its orbital frame)
+            r, v = self.plant.chaser_eci()
+            fill_odometry_pv(self.msg_chaser, r, v, t_ns)
+            self.pub_chaser.publish(self.msg_chaser)
         if essential_only:
             return
         # /clock after the state: a use_sim_time controller would otherwise handle
@@ -211,13 +264,14 @@ class OrbitSimNode(Node):
         ns_to_stamp(t_ns, self.msg_clock.clock)
         self.pub_clock.publish(self.msg_clock)
         p = self.params.values
-        if p['publish_chaser_eci'] and self.pub_chaser.get_subscription_count():
+        if not self.geo and p['publish_chaser_eci'] and self.pub_chaser.get_subscription_count():
             r, v = self.plant.chaser_eci()
             fill_odometry_pv(self.msg_chaser, r, v, t_ns)
             self.pub_chaser.publish(self.msg_chaser)
         if p['publish_disturbance'] and self.pub_dist.get_subscription_count():
             ns_to_stamp(t_ns, self.msg_dist.header.stamp)
-            set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_hill())
+            set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_lvlh() if self.geo
+                        else self.plant.disturbance_hill())
             self.pub_dist.publish(self.msg_dist)
 
     def _publish_diagnostics(self) -> None:
@@ -299,19 +353,23 @@ class OrbitSimNode(Node):
         if u is None:
             self.coast_steps += 1
             u = np.zeros(3)
-        self._step(u)
+        tq = self.gate.received.get('attitude')
+        self._step(u, np.zeros(3) if tq is None else tq)
         if self.k >= self.n_steps:
             self._finish_run()
             return
         self._publish_state()
         self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
 
-    def _step(self, u) -> None:
-        applied = self.plant.step(u, self.dt_s)
+    def _step(self, u, torque=None) -> None:
+        applied, applied_torque = self._plant_step(self.plant, u, torque, self.dt_s)
         self.k += 1
         self.u_log.append(applied.tolist())
         self.t_log.append(self.plant.t_s)
-        self.x_log.append(self.plant.relative_state_hill().tolist())
+        self.x_log.append(self._relative_state().tolist())
+        if self.geo:
+            self.torque_log.append(applied_torque.tolist())
+            self.state_log.append(self.plant.state().tolist())
 
     def _realtime_tick(self) -> None:
         self.tick_wall_s.append(self._now())
@@ -331,7 +389,8 @@ class OrbitSimNode(Node):
             if 'position' in self.gate.lost:
                 self.gate.lost.discard('position')
                 self.gate.recoveries += 1
-        self._step(u)
+        tq = self.latest.get('attitude')
+        self._step(u, np.zeros(3) if tq is None or t_ns - tq[0] > stale_ns else tq[1])
         if self.k >= self.n_steps:
             self._finish_run()
             return
@@ -365,13 +424,18 @@ class OrbitSimNode(Node):
         result = {
             'scenario': self.sc['name'], 'mode': self.params.values['mode'],
             'dt_s': self.dt_s, 'steps': self.k,
-            't_s': self.t_log, 'x_hill': self.x_log, 'u_hill_N': self.u_log,
+            't_s': self.t_log,
             'coast_steps': self.coast_steps, 'timeouts': self.gate.timeouts,
             'recoveries': self.gate.recoveries,
             'commands': {n: c.counts() for n, c in self.checkers.items()},
             'step_period_wall_s': periods.tolist(),
             'stepping_wall_s': self.stepping_wall_s,
         }
+        if self.geo:  # relative state in LVLH, the full kernel state for the metrics
+            result.update(x_lvlh=self.x_log, u_lvlh_N=self.u_log, torque_body_N_m=self.torque_log,
+                          states=self.state_log, params=self.plant.p.tolist())
+        else:
+            result.update(x_hill=self.x_log, u_hill_N=self.u_log)
         with open(path, 'w', encoding='utf-8') as fh:
             json.dump(result, fh)
 

@@ -1,0 +1,110 @@
+"""orbit_mpc_node on a GEO scenario: the PD force law (paper 001, eq 26-27) of the core.
+
+Inputs of step k, paired by stamp: /orbit/relative_state (LVLH), /orbit/reference_eci
+(the target's ECI state: the law acts per ECI axis) and, with the lever-arm coupling,
+/orbit/attitude. Output: /orbit/thrust_cmd (frame ``lvlh``) stamped t_k. A resent
+state is answered from the cache.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+
+from orbit_gnc.ros import diagnostics as diag
+from orbit_gnc.ros import topics as T
+from orbit_gnc.ros.conversions import odometry_attitude, odometry_pv, set_vector3, stamp_to_ns
+from orbit_gnc.ros.geo_params import node_case, position_specs
+from orbit_gnc.ros.pairing import StampPairer
+from orbit_gnc.ros.params import ParameterTable, StartupParameterError
+from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+
+
+class GeoPositionAdapter:
+    """Parameters in, ``PdForceController`` of the core, WrenchStamped out (on ``node``)."""
+
+    def __init__(self, node, sc: dict):
+        from orbit_gnc.ros.params import ParamSpec
+
+        self.node, self.sc = node, sc
+        try:
+            case = node_case(node, sc)
+        except ValueError as exc:
+            raise StartupParameterError(f'orbit_mpc_node: {exc}')
+        specs = [ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)]
+        self.params = ParameterTable(node, specs + position_specs(sc, case),
+                                     on_change=lambda n, v: setattr(self, 'dirty', True))
+        self.params.declare()
+        self.law = self._build()
+        self.dirty = False
+        self.steps = self.duplicates = 0
+        self.solve_ms = []
+        self.note = ''
+        keys = {'x', 'ref'} | ({'att'} if self.law.needs_attitude else set())
+        self.pairer = StampPairer(keys)
+        self.cmd = WrenchStamped()
+        self.cmd.header.frame_id = T.FRAME_LVLH
+        self.pub = node.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
+        self.pub_diag = node.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        node.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
+        node.create_subscription(Odometry, T.REFERENCE_ECI,
+                                 lambda m: self._offer(m, 'ref', odometry_pv(m)), STATE_QOS)
+        if self.law.needs_attitude:
+            node.create_subscription(Odometry, T.ATTITUDE,
+                                     lambda m: self._offer(m, 'att', odometry_attitude(m)), STATE_QOS)
+        node.create_timer(self.params.values['diagnostics_period_s'], self._diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        node.get_logger().info(f"GEO PD force law ready (coupling {case['coupling']})")
+
+    def _build(self):
+        from orbit_gnc_core.geo.control import PdForceController
+
+        p = self.params.values
+        try:
+            return PdForceController(p['pd_kp_force_N_per_m'], p['pd_kd_force_N_s_per_m'],
+                                     p['thrust_max_N'], p['coupling'],
+                                     self.sc['chaser']['lever_arm_body_m'])
+        except ValueError as exc:
+            raise StartupParameterError(f'orbit_mpc_node: {exc}')
+
+    def _on_state(self, msg) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if stamp_ns == self.pairer.last_done_ns:
+            self.duplicates += 1
+            self.pub.publish(self.cmd)
+            return
+        self._offer(msg, 'x', odometry_pv(msg))
+
+    def _offer(self, msg, key, value) -> None:
+        entry = self.pairer.offer(stamp_to_ns(msg.header.stamp), key, value)
+        if entry is None:
+            return
+        if self.dirty:
+            self.dirty = False
+            try:
+                self.law = self._build()
+                self.note = 'rebuilt with new parameters'
+            except SystemExit as exc:
+                self.note = f'rebuild refused, kept previous: {exc}'
+        t0 = time.perf_counter()
+        x, ref = entry['x'], entry['ref']
+        q, w = entry.get('att', (None, None))
+        out = self.law.command(x[:3], x[3:], ref[:3], ref[3:], q, w)
+        self.solve_ms.append((time.perf_counter() - t0) * 1e3)
+        self.cmd.header.stamp = msg.header.stamp
+        set_vector3(self.cmd.wrench.force, out.force_lvlh_N)
+        self.pub.publish(self.cmd)
+        self.steps += 1
+
+    def _diagnostics(self) -> None:
+        values = {'controller': 'pd', 'steps': self.steps, 'duplicate_states': self.duplicates,
+                  'fallbacks': 0}
+        if self.solve_ms:
+            ms = np.asarray(self.solve_ms[-500:])
+            values.update(step_ms_median=float(np.median(ms)), step_ms_p99=float(np.percentile(ms, 99)))
+        self.pub_diag.publish(diag.array(self.node.get_clock().now().to_msg(), [
+            diag.status('orbit_mpc_node: controller', diag.OK, self.note or 'nominal', values,
+                        'orbit_mpc_node')]))
