@@ -46,7 +46,6 @@ import rclpy
 from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
 )
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
@@ -57,6 +56,7 @@ from orbit_gnc.bag.mcap_bag_writer import COMPRESSIONS, BagWriter
 from orbit_gnc.bag.qos_yaml import profile_to_dict
 from orbit_gnc.bag.topic_record import TopicRecord
 from orbit_gnc.bag.type_hash import type_hash
+from orbit_gnc.ros.spin import run
 
 MAX_INT = 2**62
 
@@ -162,7 +162,7 @@ class McapRecorderNode(Node):
             return False
         return not (self._exclude is not None and self._exclude.search(topic))
 
-    def poll_if_due(self) -> None:
+    def on_slice(self) -> None:
         """Run :meth:`poll` when ``discovery_period`` has elapsed."""
         now = time.monotonic()
         if now >= self._next_poll_s:
@@ -213,7 +213,7 @@ class McapRecorderNode(Node):
         self.get_logger().info(f'subscribed to {topic} [{type_name}]')
 
     # -- shutdown ------------------------------------------------------------
-    def close(self) -> None:
+    def finish(self) -> None:
         """Finalise the bag (summary, footer, metadata.yaml); idempotent."""
         if self._closed:
             return
@@ -225,42 +225,12 @@ class McapRecorderNode(Node):
               f'messages ({counts})', file=sys.stderr, flush=True)
 
 
-def _make_executor():
-    try:
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    except ImportError:  # pragma: no cover - older rclpy
-        return rclpy.executors.SingleThreadedExecutor()
-
-
 def main(args: list[str] | None = None) -> int:
-    """Run the recorder until SIGINT/SIGTERM, then finalise the bag."""
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = McapRecorderNode()
-        executor = _make_executor()
-        executor.add_node(node)
-        # Short slices: SIGINT/SIGTERM (rclpy's handlers shut the context
-        # down) end the loop within one slice, then the bag is finalised.
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
-            node.poll_if_due()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except BagError as exc:
-        print(f'mcap_recorder_node: {exc}', file=sys.stderr)
-        code = 2
-    except rclpy.exceptions.InvalidParameterValueException as exc:
-        print(f'mcap_recorder_node: {exc}'.replace('\n', ' '), file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    """Run the recorder until SIGINT/SIGTERM, then finalise the bag (``finish``)."""
+    # 50 ms slices: SIGINT/SIGTERM end the loop within one slice, and new
+    # topics are discovered (on_slice) between them.
+    return run(McapRecorderNode, args, slice_s=0.05,
+               startup_errors=(BagError, rclpy.exceptions.InvalidParameterValueException))
 
 
 if __name__ == '__main__':

@@ -23,9 +23,12 @@ def make_executor():
     return EventsExecutor()
 
 
-def run(node_factory, args=None) -> int:
+def run(node_factory, args=None, slice_s: float = 0.1, startup_errors: tuple = ()) -> int:
     """Create the node with ``node_factory()`` and spin it until it finishes.
 
+    ``slice_s`` [s] is the spin slice; a node with an ``on_slice()`` method has
+    it called after each slice (the recorder's topic discovery). Exceptions in
+    ``startup_errors`` are reported like an invalid parameter.
     Returns the process exit code: 0 on completion or Ctrl-C, 2 on an invalid
     parameter (its one-line message on stderr), the node's ``exit_code`` if set.
     """
@@ -50,16 +53,19 @@ def run(node_factory, args=None) -> int:
             import cProfile
             profiler = cProfile.Profile()
             profiler.enable()
+        on_slice = getattr(node, 'on_slice', None)
         try:
             while rclpy.ok() and not (done is not None and done.done()):
-                executor.spin_once(timeout_sec=0.1)
+                executor.spin_once(timeout_sec=slice_s)
+                if on_slice is not None:
+                    on_slice()
         finally:
             if profiler is not None:
                 profiler.disable()
                 profiler.dump_stats(os.path.join(profile_dir, f'{node.get_name()}.prof'))
         code = int(getattr(node, 'exit_code', 0))
-    except StartupParameterError as exc:
-        print(str(exc), file=sys.stderr)
+    except (StartupParameterError, *startup_errors) as exc:
+        print(str(exc).replace('\n', ' '), file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0
