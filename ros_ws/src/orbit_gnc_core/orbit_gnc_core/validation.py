@@ -59,6 +59,14 @@ def require_vector(name: str, value, length: int) -> np.ndarray:
     return arr
 
 
+def require_gains(name: str, value, length: int = 3) -> np.ndarray:
+    """Finite, non-negative gain vector (controller gains; a negative gain destabilises)."""
+    arr = require_vector(name, value, length)
+    if np.any(arr < 0):
+        raise ParameterError(f'{name}={arr.tolist()} is invalid: must be >= 0')
+    return arr
+
+
 def require_weight_matrix(name: str, value, size: int, *, positive: bool) -> np.ndarray:
     """Accept a diagonal (vector) or full square weight matrix; check symmetry and sign.
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import ParameterError, require_choice, require_positive, require_vector
+from ..validation import ParameterError, require_choice, require_gains, require_positive
 
 LAWS = ('euler321', 'quaternion', 'off')
 
@@ -48,11 +48,8 @@ class AttitudePdController:
                  euler_warn_deg: float = 85.0):
         from ..geo import kernel as K
 
-        kp = require_vector('kp_torque_Nm_per_rad', kp_torque_Nm_per_rad, 3)
-        kd = require_vector('kd_torque_Nms_per_rad', kd_torque_Nms_per_rad, 3)
-        for name, v in (('kp_torque_Nm_per_rad', kp), ('kd_torque_Nms_per_rad', kd)):
-            if np.any(v < 0):
-                raise ParameterError(f'{name}={v.tolist()} is invalid: must be >= 0')
+        kp = require_gains('kp_torque_Nm_per_rad', kp_torque_Nm_per_rad)
+        kd = require_gains('kd_torque_Nms_per_rad', kd_torque_Nms_per_rad)
         if not torque_max_N_m > 0:
             raise ParameterError(f'torque_max_N_m={torque_max_N_m!r} is invalid: must be > 0')
         self.law = require_choice('law', law, LAWS)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import ParameterError, require_choice, require_vector
+from ..validation import ParameterError, require_choice, require_gains, require_vector
 from . import kernel as K
 from .case import resolve_case
 from .orbit import eci_vector_to_lvlh, from_lvlh
@@ -41,11 +41,8 @@ class PdForceController:
 
     def __init__(self, kp_force_N_per_m, kd_force_N_s_per_m, thrust_max_N: float = math.inf,
                  coupling: str = 'none', lever_arm_body_m=(0.0, 0.0, 0.0)):
-        kp = require_vector('kp_force_N_per_m', kp_force_N_per_m, 3)
-        kd = require_vector('kd_force_N_s_per_m', kd_force_N_s_per_m, 3)
-        for name, v in (('kp_force_N_per_m', kp), ('kd_force_N_s_per_m', kd)):
-            if np.any(v < 0):
-                raise ParameterError(f'{name}={v.tolist()} is invalid: must be >= 0')
+        kp = require_gains('kp_force_N_per_m', kp_force_N_per_m)
+        kd = require_gains('kd_force_N_s_per_m', kd_force_N_s_per_m)
         if not thrust_max_N > 0:
             raise ParameterError(f'thrust_max_N={thrust_max_N!r} is invalid: must be > 0')
         self.coupling = require_choice('coupling', coupling, COUPLINGS)
