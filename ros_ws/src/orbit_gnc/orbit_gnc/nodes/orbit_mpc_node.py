@@ -27,6 +27,7 @@ from rclpy.node import Node
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros.conversions import odometry_pv, set_vector3, stamp_to_ns
+from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
@@ -100,7 +101,7 @@ class OrbitMpcNode(Node):
         self.sub = self.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
         # Feed-forward needs the reference ephemeris; without it one message less per step.
         self.dist_model = None
-        self.pending = {}  # stamp_ns -> {'x': ..., 'ref': ...}
+        self.pairer = StampPairer(('x', 'ref'))
         if getattr(self.controller, 'feedforward', False):
             from orbit_gnc_core.leo.disturbance import DisturbanceModel
             self.dist_model = DisturbanceModel.from_scenario(self.base_sc)
@@ -128,10 +129,7 @@ class OrbitMpcNode(Node):
         self.dirty = True
 
     def _on_reference(self, msg: Odometry) -> None:
-        stamp_ns = stamp_to_ns(msg.header.stamp)
-        if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:
-            return
-        self._pair(stamp_ns, 'ref', odometry_pv(msg), msg.header.stamp)
+        self._pair(stamp_to_ns(msg.header.stamp), 'ref', odometry_pv(msg), msg.header.stamp)
 
     def _on_state(self, msg: Odometry) -> None:
         stamp_ns = stamp_to_ns(msg.header.stamp)
@@ -148,17 +146,12 @@ class OrbitMpcNode(Node):
             self._pair(stamp_ns, 'x', x, msg.header.stamp)
 
     def _pair(self, stamp_ns, key, value, stamp) -> None:
-        """Keep the two halves of step k until both are in (DDS orders per topic only)."""
-        entry = self.pending.setdefault(stamp_ns, {})
-        entry[key] = value
-        if 'x' in entry and 'ref' in entry:
-            for old in [k for k in self.pending if k <= stamp_ns]:
-                del self.pending[old]
+        """Compute once both halves of step k are in (DDS orders per topic only)."""
+        entry = self.pairer.offer(stamp_ns, key, value)
+        if entry is not None:
             ref = entry['ref']
             a_dist = self.dist_model.hill_accel(ref[:3], ref[3:], entry['x'])
             self._command(stamp_ns, stamp, entry['x'], a_dist)
-        elif len(self.pending) > 64:  # a lost half never completes; forget the oldest
-            del self.pending[min(self.pending)]
 
     def _command(self, stamp_ns, stamp, x, a_dist) -> None:
         if self.dirty:
