@@ -11,20 +11,16 @@ recorded by mcap_recorder_node; then
 from __future__ import annotations
 
 import json
-import signal
 import subprocess
-import time
 
 import numpy as np
 import pytest
 
 from orbit_gnc.bag.bag_reader import open_bag
-from orbit_gnc.bag.decode import decode
 from orbit_gnc.bag.series import extract_leo_series
 
-from test_bag_mpc_replay import _mpc_node_cmd
 from test_bag_offline import read_all_readers
-from test_bag_support import cli_cmd, recorder_cmd, ros_env, stop, wait_for_line
+from test_bag_support import cli_cmd, replay_until_complete, ros_env
 
 pytestmark = pytest.mark.ros
 DURATION_S = 1800.0
@@ -65,28 +61,8 @@ def test_graph_bag_interop_and_metrics_equal_in_process(graph_bag):
 
 def test_replayed_graph_states_drive_controller_to_recorded_commands(graph_bag, tmp_path):
     import os
-    env = ros_env(1 + (os.getpid() + 61) % 100)
-    ctrl = subprocess.Popen(_mpc_node_cmd('scenario:=leo_lqr', 'controller:=lqr'), env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    rec = subprocess.Popen(recorder_cmd(tmp_path / 'replayed', 'topics:=[/orbit/thrust_cmd]'),
-                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        wait_for_line(rec, 'subscribed to /orbit/thrust_cmd', 60.0)
-        time.sleep(1.0)   # the recorder's match with the node completes just after
-        res = subprocess.run(cli_cmd('bag', 'play', str(graph_bag), '--topics',
-                                     '/orbit/relative_state', '--wait', '60'),
-                             env=env, capture_output=True, text=True, timeout=120)
-        assert res.returncode == 0, res.stderr
-    finally:
-        stop(rec, signal.SIGINT)
-        stop(ctrl, signal.SIGINT)
-    replayed = {}
-    for m in open_bag(tmp_path / 'replayed').messages():
-        msg = decode(m.data, m.type_name)
-        f = msg.wrench.force
-        replayed[msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec] = \
-            [f.x, f.y, f.z]
     recorded = extract_leo_series(open_bag(graph_bag))
     stamps = [int(round(t * 1e9)) for t in recorded.t_s]
+    replayed = replay_until_complete(graph_bag, tmp_path, stamps, 1 + (os.getpid() + 61) % 100, rate=None)
     assert set(stamps) <= set(replayed)
     assert np.array_equal(np.array([replayed[k] for k in stamps]), recorded.u_hill_N)

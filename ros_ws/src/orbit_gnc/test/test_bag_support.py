@@ -91,6 +91,64 @@ TOPICS = {
 }
 
 
+def mpc_node_cmd(*params: str) -> list[str]:
+    exe = shutil.which('orbit_mpc_node')
+    base = [exe] if exe else [sys.executable, '-m', 'orbit_gnc.nodes.orbit_mpc_node']
+    args = ['--ros-args']
+    for p in params:
+        args += ['-p', p]
+    return base + args
+
+
+def replay_states_through_controller(bag: Path, out: Path, domain_id: int, rate: float | None,
+                                     scenario: str = 'leo_lqr', controller: str = 'lqr') -> dict:
+    """Play a bag's /orbit/relative_state into a fresh orbit_mpc_node, record its commands.
+
+    Returns {stamp_ns: [Fx, Fy, Fz]} of the /orbit/thrust_cmd messages recorded.
+    """
+    from orbit_gnc.bag.bag_reader import open_bag
+    from orbit_gnc.bag.decode import decode
+
+    env = ros_env(domain_id)
+    ctrl = subprocess.Popen(mpc_node_cmd(f'scenario:={scenario}', f'controller:={controller}'), env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    rec = subprocess.Popen(recorder_cmd(out, 'topics:=[/orbit/thrust_cmd]'),
+                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        # The recorder subscribes once the node's publisher is discovered; the
+        # match itself completes a moment later (localhost: well under 1 s).
+        wait_for_line(rec, 'subscribed to /orbit/thrust_cmd', 60.0)
+        time.sleep(1.0)
+        extra = ['--rate', str(rate)] if rate is not None else []
+        res = subprocess.run(cli_cmd('bag', 'play', str(bag), '--topics', '/orbit/relative_state',
+                                     '--wait', '60', *extra),
+                             env=env, capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+    finally:
+        stop(rec, signal.SIGINT)
+        stop(ctrl, signal.SIGINT)
+    got = {}
+    for m in open_bag(out).messages({'/orbit/thrust_cmd'}):
+        msg = decode(m.data, m.type_name)
+        f = msg.wrench.force
+        got[msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec] = [f.x, f.y, f.z]
+    return got
+
+
+def replay_until_complete(bag: Path, tmp: Path, stamps, domain_id: int, rate: float | None) -> dict:
+    """Up to two fresh attempts at :func:`replay_states_through_controller`.
+
+    A second attempt covers a recorder whose DDS match with the controller
+    completed late (seen on a loaded 2-core machine: a few commands never
+    reached the recorder). Callers assert completeness and equality either way.
+    """
+    for attempt in range(2):
+        got = replay_states_through_controller(bag, tmp / f'replayed_{attempt}', domain_id, rate)
+        if set(stamps) <= set(got):
+            break
+    return got
+
+
 def make_messages(k: int, dt_s: float):
     """Deterministic message set of step ``k`` (values encode k for checks)."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
