@@ -18,12 +18,12 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import osqp
 import scipy.sparse as sp
 
 from ..validation import (ParameterError, require_bounds, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
+from .osqp_problem import OsqpProblem
 from .output import ControlOutput
 from .prediction import condensed_prediction
 
@@ -103,9 +103,8 @@ class MpcController:
         # Bound vectors reused every step: the first n_w rows (|w| <= 1) never change.
         self._l_hard = np.concatenate((-np.ones(n_w), self._y_lo_km))
         self._u_hard = np.concatenate((np.ones(n_w), self._y_hi_km))
-        self._hard = osqp.OSQP()
-        self._hard.setup(P=sp.csc_matrix(np.triu(self._p)), q=np.zeros(n_w), A=sp.csc_matrix(a_hard),
-                         l=self._l_hard, u=self._u_hard, **self.settings)
+        self._hard = OsqpProblem(sp.csc_matrix(np.triu(self._p)), sp.csc_matrix(a_hard),
+                                 self._l_hard, self._u_hard, self.settings)
         self._build_soft()
 
     def _build_soft(self):
@@ -117,10 +116,8 @@ class MpcController:
                           [sp.csc_matrix(self._g_km), -sp.eye(n_y)],
                           [None, sp.eye(n_y)]], format='csc')
         self._soft_q_slack = penalty * np.ones(n_y)
-        self._soft = osqp.OSQP()
-        self._soft.setup(P=p_soft, q=np.zeros(n_w + n_y), A=a_soft,
-                         l=np.zeros(n_w + 3 * n_y), u=np.zeros(n_w + 3 * n_y) + 1.0,
-                         **self.settings)
+        self._soft = OsqpProblem(p_soft, a_soft, np.zeros(n_w + 3 * n_y), np.ones(n_w + 3 * n_y),
+                                 self.settings)
 
     # -- each step ----------------------------------------------------------
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
@@ -140,14 +137,14 @@ class MpcController:
         np.subtract(self._y_lo_km, y_free, out=self._l_hard[n_w:])
         np.subtract(self._y_hi_km, y_free, out=self._u_hard[n_w:])
         lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
-        self._hard.update(q=q, l=self._l_hard, u=self._u_hard)
+        self._hard.update(q, self._l_hard, self._u_hard)
         if self._plan is not None:
-            self._hard.warm_start(x=self._shifted_plan())
-        res = self._hard.solve(raise_error=False)
+            self._hard.warm_start(self._shifted_plan())
+        res = self._hard.solve()
         self.stats['solves'] += 1
-        info = {'solver_status': res.info.status, 'iterations': int(res.info.iter),
-                'osqp_run_time_ms': 1e3 * res.info.run_time}
-        if res.info.status in ACCEPTED and np.all(np.isfinite(res.x)):
+        info = {'solver_status': res.status, 'iterations': res.iterations,
+                'osqp_run_time_ms': 1e3 * res.run_time_s}
+        if res.status in ACCEPTED and np.all(np.isfinite(res.x)):
             info['active_constraints'] = int(np.count_nonzero(np.abs(res.y) > 1e-7))
             return self._accept(res.x, t0, 'ok', info)
         return self._solve_soft(q, lo, hi, t0, info)
@@ -155,14 +152,14 @@ class MpcController:
     def _solve_soft(self, q, lo, hi, t0, info):
         n_w, n_y = self._n_w, self._n_y
         big = np.inf
-        self._soft.update(q=np.concatenate((q, self._soft_q_slack)),
-                          l=np.concatenate((-np.ones(n_w), lo, np.full(n_y, -big), np.zeros(n_y))),
-                          u=np.concatenate((np.ones(n_w), np.full(n_y, big), hi, np.full(n_y, big))))
-        res = self._soft.solve(raise_error=False)
-        info['soft_solver_status'] = res.info.status
-        info['soft_osqp_run_time_ms'] = 1e3 * res.info.run_time
-        info['iterations'] += int(res.info.iter)
-        if res.info.status in ACCEPTED and res.x is not None and np.all(np.isfinite(res.x)):
+        self._soft.update(np.concatenate((q, self._soft_q_slack)),
+                          np.concatenate((-np.ones(n_w), lo, np.full(n_y, -big), np.zeros(n_y))),
+                          np.concatenate((np.ones(n_w), np.full(n_y, big), hi, np.full(n_y, big))))
+        res = self._soft.solve()
+        info['soft_solver_status'] = res.status
+        info['soft_osqp_run_time_ms'] = 1e3 * res.run_time_s
+        info['iterations'] += res.iterations
+        if res.status in ACCEPTED and np.all(np.isfinite(res.x)):
             info['max_slack_m'] = float(np.max(res.x[n_w:]) * M_PER_KM)
             self.stats['fallbacks'] += 1
             return self._accept(res.x[:n_w], t0, 'soft_constraints', info)
