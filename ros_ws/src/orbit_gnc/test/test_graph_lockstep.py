@@ -28,9 +28,12 @@ def in_process():
 def test_two_lockstep_runs_identical_and_equal_in_process(domain_id, in_process, tmp_path):
     from orbit_gnc_core.metrics import leo_metrics
 
+    # Run 0: the controller propagates the reference ephemeris itself (default);
+    # run 1: it takes /orbit/reference_eci from the plant. Both must be identical.
     runs = [run_graph(RunOptions('leo_mpc', DURATION_S, domain_id=domain_id,
+                                 controller_params={'ephemeris': source},
                                  run_dir=str(tmp_path / f'run{i}'), timeout_s=300))
-            for i in range(2)]
+            for i, source in enumerate(('own', 'topic'))]
     for r in runs:
         assert r.returncode == 0, (r.run_dir / 'logs').as_posix()
         assert r.result['coast_steps'] == 0 and r.result['timeouts'] == 0

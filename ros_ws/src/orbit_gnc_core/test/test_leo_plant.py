@@ -73,3 +73,15 @@ def test_compiled_accelerations_equal_the_numpy_force_model(reference_model):
                                rtol=1e-12, atol=1e-20)
     np.testing.assert_allclose(reference_accel(y, *plant._packed), fm.pair_rhs(plant._rv, np.zeros(3))[1, 3:],
                                rtol=1e-13)
+
+
+def test_own_ephemeris_equals_the_plant_reference_bit_for_bit():
+    from orbit_gnc_core.leo.ephemeris import ReferenceEphemeris
+    plant, eph = LeoPlant.from_scenario(SC), ReferenceEphemeris(SC)
+    for k in range(50):
+        r, v = eph.state_at(plant.t_s)
+        assert np.array_equal(r, plant.reference_eci()[0]) and np.array_equal(v, plant.reference_eci()[1])
+        plant.step([0.2, -0.1, 0.05], SC['simulation']['control_dt_s'])
+    np.testing.assert_array_equal(eph.state_at(0.0)[0], LeoPlant.from_scenario(SC).reference_eci()[0])
+    with pytest.raises(ValueError, match='multiple of control_dt_s'):
+        eph.state_at(10.0)

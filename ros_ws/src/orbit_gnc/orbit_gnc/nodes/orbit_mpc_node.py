@@ -3,10 +3,12 @@
 On a GEO scenario the node runs the PD force law of paper 001 instead
 (:mod:`orbit_gnc.nodes.geo_position`).
 
-Subscribes the relative state (nav_msgs/Odometry, Hill frame) and, when the
-law uses disturbance feed-forward, the reference ECI state (the controller's
-own J2 + drag model needs the reference ephemeris, as in the core's
-``run_closed_loop``); the two are paired by stamp. It answers each
+Subscribes the relative state (nav_msgs/Odometry, Hill frame). With
+disturbance feed-forward, the controller's own J2 + drag model needs the
+reference ephemeris: by default the node propagates it on board from the
+scenario (``ephemeris:=own``, bit for bit the plant's reference, see
+``orbit_gnc_core.leo.ephemeris``), or it subscribes ``/orbit/reference_eci``
+and pairs it with the state by stamp (``ephemeris:=topic``). It answers each
 state with one thrust command (geometry_msgs/WrenchStamped, frame ``hill``)
 stamped with the state's stamp, and reports the solver on /diagnostics.
 A state received twice (the plant resends when a sample may have been lost)
@@ -64,6 +66,9 @@ def param_specs(sc: dict) -> list[ParamSpec]:
                   'PD proportional gain [N/m]', lo=0.0, hi=1.0e6, length=3),
         ParamSpec('kd_N_s_per_m', [float(x) for x in pd.get('kd_N_s_per_m', [0.0] * 3)],
                   'PD derivative gain [N s/m]', lo=0.0, hi=1.0e6, length=3),
+        ParamSpec('ephemeris', 'own', 'feed-forward reference ephemeris: own (propagated on board '
+                  'from the scenario, one message per step) or topic (/orbit/reference_eci)',
+                  choices=('own', 'topic'), read_only=True),
         ParamSpec('diagnostics_period_s', 1.0, 'wall-clock period of /diagnostics [s]',
                   lo=0.01, hi=3600.0, read_only=True),
     ]
@@ -99,14 +104,20 @@ class OrbitMpcNode(Node):
         self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
         self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self.sub = self.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
-        # Feed-forward needs the reference ephemeris; without it one message less per step.
+        # Feed-forward needs the reference ephemeris: propagated on board (own, the
+        # default: one message per step) or taken from /orbit/reference_eci (topic).
         self.dist_model = None
+        self.ephemeris = None
         self.pairer = StampPairer(('x', 'ref'))
         if getattr(self.controller, 'feedforward', False):
             from orbit_gnc_core.leo.disturbance import DisturbanceModel
             self.dist_model = DisturbanceModel.from_scenario(self.base_sc)
-            self.sub_ref = self.create_subscription(Odometry, T.REFERENCE_ECI, self._on_reference,
-                                                    STATE_QOS)
+            if self.params.values['ephemeris'] == 'own':
+                from orbit_gnc_core.leo.ephemeris import ReferenceEphemeris
+                self.ephemeris = ReferenceEphemeris(self.base_sc)
+            else:
+                self.sub_ref = self.create_subscription(Odometry, T.REFERENCE_ECI, self._on_reference,
+                                                        STATE_QOS)
         self.create_timer(self.params.values['diagnostics_period_s'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"controller {self.params.values['controller']} ready")
@@ -142,6 +153,9 @@ class OrbitMpcNode(Node):
         x = odometry_pv(msg)
         if self.dist_model is None:
             self._command(stamp_ns, msg.header.stamp, x, None)
+        elif self.ephemeris is not None:
+            r_ref, v_ref = self.ephemeris.state_at(stamp_ns * 1e-9)
+            self._command(stamp_ns, msg.header.stamp, x, self.dist_model.hill_accel(r_ref, v_ref, x))
         else:
             self._pair(stamp_ns, 'x', x, msg.header.stamp)
 
