@@ -38,15 +38,8 @@ def test_attitude_node_answers_torque_in_body_frame(tmp_path):
             m.header.frame_id, m.child_frame_id = 'eci', 'body'
             half = math.radians(10.0) / 2
             fill_odometry_attitude(m, (0.0, math.sin(half), 0.0, math.cos(half)), (0.0, 0.0, 0.0), 60 * 10**9)
-            # Resend until two answers are in: the node's writer may match the
-            # observer's reader a moment after discovery; a resent state must get
-            # the same answer (served from the node's cache).
-            deadline = 120
-            while len(got) < 2 and deadline > 0:
-                pub.publish(m)
-                obs.spin_until(lambda: len(got) >= 2, 0.5)
-                deadline -= 1
-            assert len(got) >= 2, (tmp_path / 'att.log').read_text()
+            # Resent until two answers are in; a resent state must get the same answer.
+            assert obs.publish_until(pub, m, lambda: len(got) >= 2, 60), (tmp_path / 'att.log').read_text()
             c = got[0]
             assert c.header.frame_id == 'body' and c.header.stamp.sec == 60
             assert c.wrench.torque.y < 0 and c.wrench.force.x == 0.0

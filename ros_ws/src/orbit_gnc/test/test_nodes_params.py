@@ -67,16 +67,15 @@ def test_runtime_limit_change_takes_effect_next_step(domain_id, tmp_path):
         pub = obs.node.create_publisher(Odometry, '/orbit/relative_state', STATE_QOS)
         assert obs.spin_until(lambda: pub.get_subscription_count() >= 1 and
                               obs.node.count_publishers('/orbit/thrust_cmd') >= 1, 120)
-        pub.publish(_state(0.0, 1000.0))
-        assert obs.spin_until(lambda: len(cmds) >= 1, 60)
+        assert obs.publish_until(pub, _state(0.0, 1000.0), lambda: len(cmds) >= 1, 60)
         assert abs(cmds[-1].wrench.force.x) == pytest.approx(0.2)
 
         cli = [bin_path('orbit-gnc'), 'param']
         out = subprocess.run(cli + ['set', '/orbit_mpc_node', 'max_force_N', '[0.05, 0.05, 0.05]'],
                              env=env, capture_output=True, text=True, timeout=120)
         assert 'Set parameter successful' in out.stdout, out.stdout + out.stderr
-        pub.publish(_state(60.0, 1000.0))
-        assert obs.spin_until(lambda: len(cmds) >= 2, 60)
+        assert obs.publish_until(pub, _state(60.0, 1000.0),
+                                 lambda: cmds[-1].header.stamp.sec == 60, 60)
         assert abs(cmds[-1].wrench.force.x) == pytest.approx(0.05)
 
         ro = subprocess.run(cli + ['set', '/orbit_mpc_node', 'np', '20'], env=env,

@@ -126,6 +126,21 @@ class Observer:
             self.executor.spin_once(timeout_sec=0.05)
         return predicate()
 
+    def publish_until(self, pub, msg, predicate, timeout_s: float = 60.0, period_s: float = 0.5):
+        """Publish ``msg`` every ``period_s`` until ``predicate()`` holds, or ``timeout_s`` passes.
+
+        Discovery can report a peer before DDS has matched its writer with our
+        reader, and a reliable sample sent then is lost; resending a state is
+        safe because the nodes answer a repeated stamp from their cache.
+        """
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            pub.publish(msg)
+            value = self.spin_until(predicate, period_s)
+            if value:
+                return value
+        return predicate()
+
     def close(self) -> None:
         self.node.destroy_node()
         self.context.try_shutdown()
