@@ -15,6 +15,7 @@ import numpy as np
 
 from orbit_gnc.bag.bag_reader import Bag
 from orbit_gnc.bag.bag_scenario import scenario_of
+from orbit_gnc.bag.errors import BagError
 from orbit_gnc.bag.series import extract_leo_series
 
 
@@ -46,6 +47,9 @@ def bag_metrics(bag: Bag, scenario: str | None = None) -> dict:
     """Return the metric dict (keys of results.json) of the run in ``bag``."""
     from orbit_gnc_core.metrics import leo_metrics
     sc = scenario_of(bag, scenario)
+    if 'thrusters' not in sc or 'spacecraft' not in sc:
+        raise BagError(f"scenario {sc.get('name', '?')!r} is not a LEO scenario: bag metrics computes the "
+                       "LEO metric set (for geo_approach use the launch summary or `experiment geo`)")
     s = extract_leo_series(bag)
     # The plant publishes N+1 states for N steps: the last one is the final
     # state x(t_N), answered by the controller but never applied. The
