@@ -1,7 +1,6 @@
 """``orbit-gnc topic list|echo|hz|info``: the ros2 topic commands of the same names."""
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 

@@ -13,9 +13,9 @@ from nav_msgs.msg import Odometry
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros.conversions import odometry_attitude, odometry_pv, set_vector3, stamp_to_ns, \
     vector3_to_array
-from orbit_gnc.ros.geo_params import attitude_specs, node_case
+from orbit_gnc.ros.geo_params import declare_geo_params, attitude_specs
 from orbit_gnc.ros.pairing import StampPairer
-from orbit_gnc.ros.params import ParameterTable, ParamSpec, StartupParameterError
+from orbit_gnc.ros.params import StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
 
 
@@ -24,14 +24,8 @@ class GeoAttitudeAdapter:
 
     def __init__(self, node, sc: dict):
         self.node, self.sc = node, sc
-        try:
-            case = node_case(node, sc)
-        except ValueError as exc:
-            raise StartupParameterError(f'attitude_pd_node: {exc}')
-        specs = [ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)]
-        self.params = ParameterTable(node, specs + attitude_specs(sc, case),
-                                     on_change=lambda n, v: setattr(self, 'dirty', True))
-        self.params.declare()
+        case, self.params = declare_geo_params(node, sc, 'attitude_pd_node', attitude_specs,
+                                               lambda n, v: setattr(self, 'dirty', True))
         self.law = self._build()
         self.dirty = False
         self.singular_steps = 0

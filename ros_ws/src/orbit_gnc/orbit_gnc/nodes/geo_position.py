@@ -17,9 +17,9 @@ from rclpy.clock import Clock, ClockType
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros.conversions import odometry_attitude, odometry_pv, set_vector3, stamp_to_ns
-from orbit_gnc.ros.geo_params import node_case, position_specs
+from orbit_gnc.ros.geo_params import declare_geo_params, position_specs
 from orbit_gnc.ros.pairing import StampPairer
-from orbit_gnc.ros.params import ParameterTable, StartupParameterError
+from orbit_gnc.ros.params import StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 
 
@@ -27,17 +27,9 @@ class GeoPositionAdapter:
     """Parameters in, ``PdForceController`` of the core, WrenchStamped out (on ``node``)."""
 
     def __init__(self, node, sc: dict):
-        from orbit_gnc.ros.params import ParamSpec
-
         self.node, self.sc = node, sc
-        try:
-            case = node_case(node, sc)
-        except ValueError as exc:
-            raise StartupParameterError(f'orbit_mpc_node: {exc}')
-        specs = [ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)]
-        self.params = ParameterTable(node, specs + position_specs(sc, case),
-                                     on_change=lambda n, v: setattr(self, 'dirty', True))
-        self.params.declare()
+        case, self.params = declare_geo_params(node, sc, 'orbit_mpc_node', position_specs,
+                                               lambda n, v: setattr(self, 'dirty', True))
         self.law = self._build()
         self.dirty = False
         self.steps = self.duplicates = 0

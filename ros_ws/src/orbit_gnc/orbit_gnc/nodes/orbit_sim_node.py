@@ -14,7 +14,6 @@ import json
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from orbit_gnc.ros.params import ParamSpec
+from orbit_gnc.ros.params import ParameterTable, ParamSpec, StartupParameterError
 
 INF = math.inf
 CASE_PARAMS = ('gains', 'gain_unit', 'coupling', 'attitude_case', 'attitude_control',
@@ -48,7 +48,7 @@ def _limit(value) -> float:
 
 def plant_specs(sc: dict, case: dict) -> list[ParamSpec]:
     """orbit_sim_node (GEO): the case's model, limits and run length."""
-    from orbit_gnc_core.geo.scenario import ATTITUDE_CONTROLS, COUPLINGS  # noqa: F401
+    from orbit_gnc_core.geo.scenario import COUPLINGS
 
     lim = sc['limits']
     return [
@@ -110,3 +110,19 @@ def attitude_specs(sc: dict, case: dict) -> list[ParamSpec]:
                   'orbital-frame rate (eq 12) includes the held thrust (reads /orbit/thrust_cmd)',
                   read_only=True),
     ]
+
+
+def declare_geo_params(node, sc: dict, label: str, specs_of, on_change):
+    """Declare a GEO node's parameters: ``scenario`` plus ``specs_of(sc, case)``.
+
+    Returns (case, ParameterTable). A bad case parameter is refused in one line
+    prefixed by ``label`` (the node name).
+    """
+    try:
+        case = node_case(node, sc)
+    except ValueError as exc:
+        raise StartupParameterError(f'{label}: {exc}')
+    specs = [ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)]
+    table = ParameterTable(node, specs + specs_of(sc, case), on_change=on_change)
+    table.declare()
+    return case, table

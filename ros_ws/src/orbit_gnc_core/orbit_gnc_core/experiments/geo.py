@@ -148,7 +148,6 @@ def _figures(out, batch, detail, unit):
 
     styles = {'decoupled_calm': ('k', '-', 'decoupled'), 'coupled_calm': ('tab:blue', '--', 'coupled, calm start'),
               'coupled_tumbling': ('tab:red', ':', 'coupled, tumbling start')}
-    figno = 1
     for att, first in (('attctl', 1), ('attfree', 6)):
         for k, axis in enumerate('XYZ'):
             fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=False)

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geo import kernel as K
 from ..geo.scenario import GAIN_UNITS, mu_si
 from ..geo.simulation import initial_state, param_row, simulate_arrays, spec_from_scenario
 
