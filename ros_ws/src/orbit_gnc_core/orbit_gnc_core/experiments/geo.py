@@ -103,6 +103,7 @@ def main(args) -> int:
     results = {'paper': 'Kosari & Beglari 2017 (seed 001)', 'figure_gain_unit': fig_unit,
                'attitude_control_law': att_law, 'dt_s': dt, 'durations_s': durations,
                'initial_state': _initial_state_summary(sc), 'runs': runs,
+               'pd_damping_ratio': pd_damping_ratios(sc),
                'warnings': warn_runs, 'wall_time_s': None}
     if not args.no_figures:
         _figures(out, batches[fig_unit], detail, fig_unit)
@@ -231,6 +232,24 @@ def _fmt(v, unit=''):
     return f'{v:.1f}{unit}'
 
 
+def pd_damping_ratios(sc: dict) -> dict:
+    """Per-axis damping ratio zeta = K_D / (2 sqrt(K_P m)) of the PD force law on a free mass.
+
+    The reading of the units decides it: per_km scales K_P and K_D alike by 1e-3,
+    so zeta falls by sqrt(1e-3) = 1/31.6. (Orbital coupling at n = 7.3e-5 rad/s is
+    slow next to either loop.)
+    """
+    from ..geo.scenario import force_gains_si
+    mass = float(sc['chaser']['mass_kg'])
+    out = {}
+    for unit in ('per_m', 'per_km'):
+        for table in ('decoupled', 'coupled'):
+            g = sc['gains'][table]
+            kp, kd = force_gains_si(g['kp_force'], unit), force_gains_si(g['kd_force'], unit)
+            out[f'{table}_{unit}'] = (kd / (2.0 * np.sqrt(kp * mass))).tolist()
+    return out
+
+
 def _report(res):
     runs = res['runs']
     L = ['# GEO approach (paper 001): claims against measured results', '',
@@ -262,6 +281,17 @@ def _report(res):
           'per_km gives ~10^2 N and a drift phase of days, and the paper plots the calm attitude over '
           '10^5 s (fig 9), which only makes sense for a manoeuvre lasting days. Even so ~100 N is '
           'large for a GEO bus (typical thrusters 10-22 N): set limits.thrust_max_N to study that.', '',
+          'Against that reading, the damping ratio of the PD loop on the 1082.578 kg chaser, '
+          'zeta = K_D / (2 sqrt(K_P m)) per axis X, Y, Z:', '']
+    for key, zeta in res['pd_damping_ratio'].items():
+        L.append(f"- {key}: {', '.join(f'{z:.3f}' for z in zeta)}")
+    zeta = res['pd_damping_ratio']
+    span = {u: (min(min(v) for k, v in zeta.items() if k.endswith(u)),
+                max(max(v) for k, v in zeta.items() if k.endswith(u))) for u in ('per_m', 'per_km')}
+    L += ['', f"Read per m, zeta spans {span['per_m'][0]:.3f}-{span['per_m'][1]:.3f}; read per km "
+          f"{span['per_km'][0]:.3f}-{span['per_km'][1]:.3f} (sqrt(1000) = 31.6 times less): per km the "
+          'loop is nearly undamped and the days-long approach is a slowly decaying oscillation. Neither '
+          'reading fits a real GEO bus: the per-m force is impossible, the per-km loop is badly damped.', '',
           '## Coupling models', '',
           '- `paper`: eq 22 as printed: omega_BR (body rate relative to the orbital frame, body '
           'components) is crossed with the inertial rho and rho\' as if it were an inertial vector. '
