@@ -16,6 +16,7 @@ from orbit_gnc.ros import topics as T
 from orbit_gnc.ros.conversions import odometry_attitude, set_vector3, stamp_to_ns
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
+from orbit_gnc.ros.rebuild import rebuild_if_dirty
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import is_geo, load_scenario_param
 
@@ -71,9 +72,7 @@ class AttitudePdNode(Node):
     def _on_attitude(self, msg: Odometry) -> None:
         stamp_ns = stamp_to_ns(msg.header.stamp)
         if stamp_ns != self.last_stamp_ns:  # a resent state is answered with the same torque
-            if self.dirty:
-                self.dirty = False
-                self.law = self._build()
+            rebuild_if_dirty(self, 'law', self._build, self.get_logger())
             q, omega = odometry_attitude(msg)
             set_vector3(self.cmd.wrench.torque, self.law.command(q, omega))
             self.cmd.header.stamp = msg.header.stamp

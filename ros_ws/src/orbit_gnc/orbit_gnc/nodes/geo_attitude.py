@@ -17,6 +17,7 @@ from orbit_gnc.ros.geo_params import declare_geo_params, attitude_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
+from orbit_gnc.ros.rebuild import rebuild_if_dirty
 
 
 class GeoAttitudeAdapter:
@@ -66,12 +67,7 @@ class GeoAttitudeAdapter:
         entry = self.pairer.offer(stamp_to_ns(msg.header.stamp), key, value)
         if entry is None:
             return
-        if self.dirty:
-            self.dirty = False
-            try:
-                self.law = self._build()
-            except SystemExit as exc:
-                self.node.get_logger().error(f'rebuild refused, kept previous: {exc}')
+        rebuild_if_dirty(self, 'law', self._build, self.node.get_logger())
         q, w = entry['att']
         ch = entry['chaser']
         ref = entry.get('ref')

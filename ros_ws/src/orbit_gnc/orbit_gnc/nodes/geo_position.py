@@ -21,6 +21,7 @@ from orbit_gnc.ros.geo_params import declare_geo_params, position_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from orbit_gnc.ros.rebuild import rebuild_if_dirty
 
 
 class GeoPositionAdapter:
@@ -74,13 +75,9 @@ class GeoPositionAdapter:
         entry = self.pairer.offer(stamp_to_ns(msg.header.stamp), key, value)
         if entry is None:
             return
-        if self.dirty:
-            self.dirty = False
-            try:
-                self.law = self._build()
-                self.note = 'rebuilt with new parameters'
-            except SystemExit as exc:
-                self.note = f'rebuild refused, kept previous: {exc}'
+        note = rebuild_if_dirty(self, 'law', self._build)
+        if note is not None:
+            self.note = note
         t0 = time.perf_counter()
         x, ref = entry['x'], entry['ref']
         q, w = entry.get('att', (None, None))

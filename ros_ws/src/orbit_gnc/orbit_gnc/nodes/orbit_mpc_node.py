@@ -32,6 +32,7 @@ from orbit_gnc.ros.conversions import odometry_pv, set_vector3, stamp_to_ns
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from orbit_gnc.ros.rebuild import rebuild_if_dirty
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import is_geo, load_scenario_param
 
@@ -168,14 +169,9 @@ class OrbitMpcNode(Node):
             self._command(stamp_ns, stamp, entry['x'], a_dist)
 
     def _command(self, stamp_ns, stamp, x, a_dist) -> None:
-        if self.dirty:
-            self.dirty = False
-            try:
-                self.controller = self._build()
-                self.rebuild_note = 'rebuilt with new parameters'
-            except ValueError as exc:
-                self.rebuild_note = f'rebuild refused, kept previous: {exc}'
-                self.get_logger().error(self.rebuild_note)
+        note = rebuild_if_dirty(self, 'controller', self._build, self.get_logger())
+        if note is not None:
+            self.rebuild_note = note
         t0 = time.perf_counter()
         out = self.controller.command(stamp_ns * 1e-9, x, a_dist)
         self.solve_ms.append((time.perf_counter() - t0) * 1e3)
