@@ -4,6 +4,7 @@ import math
 import pytest
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 
 from orbit_gnc.graph.testing import Observer, graph_env, private_domain, start_node, stop
 from orbit_gnc.ros.conversions import fill_odometry_attitude
@@ -38,12 +39,16 @@ def test_attitude_node_answers_torque_in_body_frame(tmp_path):
             m.header.frame_id, m.child_frame_id = 'eci', 'body'
             half = math.radians(10.0) / 2
             fill_odometry_attitude(m, (0.0, math.sin(half), 0.0, math.cos(half)), (0.0, 0.0, 0.0), 60 * 10**9)
+            # Malformed bytes first: dropped and logged, the node keeps serving.
+            for junk in (b'', b'\x00\x01\x00\x00garbage', serialize_message(m)[:100]):
+                pub.publish(junk)
             # Resent until two answers are in; a resent state must get the same answer.
             assert obs.publish_until(pub, m, lambda: len(got) >= 2, 60), (tmp_path / 'att.log').read_text()
             c = got[0]
             assert c.header.frame_id == 'body' and c.header.stamp.sec == 60
             assert c.wrench.torque.y < 0 and c.wrench.force.x == 0.0
             assert got[1].wrench.torque.y == c.wrench.torque.y
+            assert node.poll() is None and 'malformed Odometry dropped' in (tmp_path / 'att.log').read_text()
         finally:
             stop(node)
             obs.close()

@@ -1,11 +1,12 @@
 """orbit_sim_node alone, driven by a fake controller in the test process:
-NaN / Inf / wrong-frame / stale commands are rejected and counted, the plant saturates."""
+malformed / NaN / Inf / wrong-frame / stale commands are rejected and counted, the plant saturates."""
 import json
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
 from orbit_gnc.graph.testing import Observer, graph_env, private_domain, start_node, stop
@@ -42,6 +43,9 @@ def test_plant_rejects_bad_commands_and_saturates(domain_id, tmp_path):
             return  # a resent state
         answered.add(t_ns)
         s = state.header.stamp
+        good = serialize_message(_cmd(s, (0.1, 0.0, 0.0)))
+        pub.publish(good[:40])                       # truncated bytes
+        pub.publish(b'\x00\x07' + good[2:])           # not plain CDR
         pub.publish(_cmd(s, (float('nan'), 0.0, 0.0)))
         pub.publish(_cmd(s, (float('inf'), 0.0, 0.0)))
         pub.publish(_cmd(s, (0.1, 0.0, 0.0), frame='body'))
@@ -62,6 +66,7 @@ def test_plant_rejects_bad_commands_and_saturates(domain_id, tmp_path):
         r = json.loads(result.read_text())
         c = r['commands']['position']
         assert r['steps'] == STEPS and r['coast_steps'] == 0
+        assert c['rejected_malformed'] >= 2 * STEPS
         assert c['rejected_nan'] >= STEPS and c['rejected_inf'] >= STEPS
         assert c['rejected_wrong_frame'] >= STEPS and c['rejected_stale'] >= STEPS - 1
         assert c['accepted'] == STEPS

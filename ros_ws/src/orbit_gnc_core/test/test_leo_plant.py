@@ -85,3 +85,15 @@ def test_own_ephemeris_equals_the_plant_reference_bit_for_bit():
     np.testing.assert_array_equal(eph.state_at(0.0)[0], LeoPlant.from_scenario(SC).reference_eci()[0])
     with pytest.raises(ValueError, match='multiple of control_dt_s'):
         eph.state_at(10.0)
+
+
+def test_ephemeris_prefetch_gives_the_same_states_and_keeps_the_last_one():
+    from orbit_gnc_core.leo.ephemeris import ReferenceEphemeris
+    dt = SC['simulation']['control_dt_s']
+    plain, ahead = ReferenceEphemeris(SC), ReferenceEphemeris(SC)
+    for k in range(20):
+        r, v = ahead.state_at(k * dt)
+        assert np.array_equal(r, plain.state_at(k * dt)[0]) and np.array_equal(v, plain.state_at(k * dt)[1])
+        ahead.prefetch_next()
+        # A resent state (same stamp after the prefetch) is a lookup, not a propagation from t = 0.
+        assert np.array_equal(ahead.state_at(k * dt)[0], r) and ahead._k == k + 1

@@ -13,7 +13,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from orbit_gnc.ros import topics as T
-from orbit_gnc.ros.conversions import odometry_attitude, set_vector3, stamp_to_ns
+from orbit_gnc.ros import wire
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
@@ -52,10 +52,9 @@ class AttitudePdNode(Node):
         self.law = self._build()
         self.dirty = False
         self.last_stamp_ns = None
-        self.cmd = WrenchStamped()
-        self.cmd.header.frame_id = T.FRAME_BODY
+        self.enc_cmd = wire.WrenchEncoder(T.FRAME_BODY)
         self.pub = self.create_publisher(WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
-        self.sub = self.create_subscription(Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
+        self.sub = wire.subscribe(self, Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
 
     def _build(self):
         from orbit_gnc_core.attitude.quaternion_pd import QuaternionPdController
@@ -69,15 +68,14 @@ class AttitudePdNode(Node):
     def _on_param(self, name, value):
         self.dirty = True
 
-    def _on_attitude(self, msg: Odometry) -> None:
-        stamp_ns = stamp_to_ns(msg.header.stamp)
+    def _on_attitude(self, sample: wire.OdometrySample) -> None:
+        stamp_ns = sample.stamp_ns
         if stamp_ns != self.last_stamp_ns:  # a resent state is answered with the same torque
             rebuild_if_dirty(self, 'law', self._build, self.get_logger())
-            q, omega = odometry_attitude(msg)
-            set_vector3(self.cmd.wrench.torque, self.law.command(q, omega))
-            self.cmd.header.stamp = msg.header.stamp
+            q, omega = sample.attitude()
+            self.enc_cmd.encode(stamp_ns, torque=self.law.command(q, omega))
             self.last_stamp_ns = stamp_ns
-        self.pub.publish(self.cmd)
+        self.pub.publish(self.enc_cmd.last)
 
 
 def main(args=None) -> int:

@@ -7,12 +7,12 @@ rate includes the held thrust (eq 12), /orbit/thrust_cmd (LVLH) with
 """
 from __future__ import annotations
 
+import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 
 from orbit_gnc.ros import topics as T
-from orbit_gnc.ros.conversions import odometry_attitude, odometry_pv, set_vector3, stamp_to_ns, \
-    vector3_to_array
+from orbit_gnc.ros import wire
 from orbit_gnc.ros.geo_params import declare_geo_params, attitude_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
@@ -32,18 +32,16 @@ class GeoAttitudeAdapter:
         self.singular_steps = 0
         thrust = self.params.values['orbital_rate_thrust_term']
         self.pairer = StampPairer({'att', 'chaser'} | ({'ref', 'thrust'} if thrust else set()))
-        self.cmd = WrenchStamped()
-        self.cmd.header.frame_id = T.FRAME_BODY
+        self.enc_cmd = wire.WrenchEncoder(T.FRAME_BODY)
         self.pub = node.create_publisher(WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
-        node.create_subscription(Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
-        node.create_subscription(Odometry, T.CHASER_ECI,
-                                 lambda m: self._offer(m, 'chaser', odometry_pv(m)), STATE_QOS)
+        wire.subscribe(node, Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
+        wire.subscribe(node, Odometry, T.CHASER_ECI, lambda m: self._offer(m, 'chaser', m.pv()),
+                       STATE_QOS)
         if thrust:
-            node.create_subscription(Odometry, T.REFERENCE_ECI,
-                                     lambda m: self._offer(m, 'ref', odometry_pv(m)), STATE_QOS)
-            node.create_subscription(WrenchStamped, T.THRUST_CMD,
-                                     lambda m: self._offer(m, 'thrust', vector3_to_array(m.wrench.force)),
-                                     COMMAND_QOS)
+            wire.subscribe(node, Odometry, T.REFERENCE_ECI, lambda m: self._offer(m, 'ref', m.pv()),
+                           STATE_QOS)
+            wire.subscribe(node, WrenchStamped, T.THRUST_CMD,
+                           lambda m: self._offer(m, 'thrust', np.array(m.force)), COMMAND_QOS)
 
     def _build(self):
         from orbit_gnc_core.attitude.pd_euler import AttitudePdController
@@ -57,14 +55,14 @@ class GeoAttitudeAdapter:
         except ValueError as exc:
             raise StartupParameterError(f'attitude_pd_node: {exc}')
 
-    def _on_attitude(self, msg) -> None:
-        if stamp_to_ns(msg.header.stamp) == self.pairer.last_done_ns:
-            self.pub.publish(self.cmd)  # a resent state: the same torque
+    def _on_attitude(self, sample: wire.OdometrySample) -> None:
+        if sample.stamp_ns == self.pairer.last_done_ns:
+            self.pub.publish(self.enc_cmd.last)  # a resent state: the same torque
             return
-        self._offer(msg, 'att', odometry_attitude(msg))
+        self._offer(sample, 'att', sample.attitude())
 
-    def _offer(self, msg, key, value) -> None:
-        entry = self.pairer.offer(stamp_to_ns(msg.header.stamp), key, value)
+    def _offer(self, sample, key, value) -> None:
+        entry = self.pairer.offer(sample.stamp_ns, key, value)
         if entry is None:
             return
         rebuild_if_dirty(self, 'law', self._build, self.node.get_logger())
@@ -78,6 +76,4 @@ class GeoAttitudeAdapter:
             self.node.get_logger().warn('3-2-1 Euler angles near theta = +-90 deg: the eq 29 law '
                                         'is near its singularity (law:=quaternion has none)',
                                         throttle_duration_sec=10.0)
-        self.cmd.header.stamp = msg.header.stamp
-        set_vector3(self.cmd.wrench.torque, out.torque_body_N_m)
-        self.pub.publish(self.cmd)
+        self.pub.publish(self.enc_cmd.encode(sample.stamp_ns, torque=out.torque_body_N_m))

@@ -16,7 +16,7 @@ from rclpy.clock import Clock, ClockType
 
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
-from orbit_gnc.ros.conversions import odometry_attitude, odometry_pv, set_vector3, stamp_to_ns
+from orbit_gnc.ros import wire
 from orbit_gnc.ros.geo_params import declare_geo_params, position_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
@@ -38,16 +38,15 @@ class GeoPositionAdapter:
         self.note = ''
         keys = {'x', 'ref'} | ({'att'} if self.law.needs_attitude else set())
         self.pairer = StampPairer(keys)
-        self.cmd = WrenchStamped()
-        self.cmd.header.frame_id = T.FRAME_LVLH
+        self.enc_cmd = wire.WrenchEncoder(T.FRAME_LVLH)
         self.pub = node.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
         self.pub_diag = node.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        node.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
-        node.create_subscription(Odometry, T.REFERENCE_ECI,
-                                 lambda m: self._offer(m, 'ref', odometry_pv(m)), STATE_QOS)
+        wire.subscribe(node, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
+        wire.subscribe(node, Odometry, T.REFERENCE_ECI, lambda m: self._offer(m, 'ref', m.pv()),
+                       STATE_QOS)
         if self.law.needs_attitude:
-            node.create_subscription(Odometry, T.ATTITUDE,
-                                     lambda m: self._offer(m, 'att', odometry_attitude(m)), STATE_QOS)
+            wire.subscribe(node, Odometry, T.ATTITUDE, lambda m: self._offer(m, 'att', m.attitude()),
+                           STATE_QOS)
         node.create_timer(self.params.values['diagnostics_period_s'], self._diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         node.get_logger().info(f"GEO PD force law ready (coupling {case['coupling']})")
@@ -63,16 +62,15 @@ class GeoPositionAdapter:
         except ValueError as exc:
             raise StartupParameterError(f'orbit_mpc_node: {exc}')
 
-    def _on_state(self, msg) -> None:
-        stamp_ns = stamp_to_ns(msg.header.stamp)
-        if stamp_ns == self.pairer.last_done_ns:
+    def _on_state(self, sample: wire.OdometrySample) -> None:
+        if sample.stamp_ns == self.pairer.last_done_ns:
             self.duplicates += 1
-            self.pub.publish(self.cmd)
+            self.pub.publish(self.enc_cmd.last)
             return
-        self._offer(msg, 'x', odometry_pv(msg))
+        self._offer(sample, 'x', sample.pv())
 
-    def _offer(self, msg, key, value) -> None:
-        entry = self.pairer.offer(stamp_to_ns(msg.header.stamp), key, value)
+    def _offer(self, sample, key, value) -> None:
+        entry = self.pairer.offer(sample.stamp_ns, key, value)
         if entry is None:
             return
         note = rebuild_if_dirty(self, 'law', self._build)
@@ -83,9 +81,7 @@ class GeoPositionAdapter:
         q, w = entry.get('att', (None, None))
         out = self.law.command(x[:3], x[3:], ref[:3], ref[3:], q, w)
         self.solve_ms.append((time.perf_counter() - t0) * 1e3)
-        self.cmd.header.stamp = msg.header.stamp
-        set_vector3(self.cmd.wrench.force, out.force_lvlh_N)
-        self.pub.publish(self.cmd)
+        self.pub.publish(self.enc_cmd.encode(sample.stamp_ns, out.force_lvlh_N))
         self.steps += 1
 
     def _diagnostics(self) -> None:

@@ -28,7 +28,7 @@ from rclpy.node import Node
 
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
-from orbit_gnc.ros.conversions import odometry_pv, set_vector3, stamp_to_ns
+from orbit_gnc.ros import wire
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
@@ -94,17 +94,18 @@ class OrbitMpcNode(Node):
             raise StartupParameterError(f'orbit_mpc_node: {exc}')
         self.dirty = False
         self.last_stamp_ns = None
-        self.cmd = WrenchStamped()
-        self.cmd.header.frame_id = T.FRAME_HILL
+        self.enc_cmd = wire.WrenchEncoder(T.FRAME_HILL)
         self.status_counts = Counter()
         self.solve_ms = deque(maxlen=500)
         self.last_info = {}
         self.steps = 0
         self.duplicates = 0
+        self.malformed = 0
         self.rebuild_note = ''
         self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
         self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        self.sub = self.create_subscription(Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
+        self.sub = wire.subscribe(self, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS,
+                                  on_malformed=self._on_malformed)
         # Feed-forward needs the reference ephemeris: propagated on board (own, the
         # default: one message per step) or taken from /orbit/reference_eci (topic).
         self.dist_model = None
@@ -117,11 +118,29 @@ class OrbitMpcNode(Node):
                 from orbit_gnc_core.leo.ephemeris import ReferenceEphemeris
                 self.ephemeris = ReferenceEphemeris(self.base_sc)
             else:
-                self.sub_ref = self.create_subscription(Odometry, T.REFERENCE_ECI, self._on_reference,
-                                                        STATE_QOS)
+                self.sub_ref = wire.subscribe(self, Odometry, T.REFERENCE_ECI, self._on_reference,
+                                              STATE_QOS, on_malformed=self._on_malformed)
+        self._warm_up()
         self.create_timer(self.params.values['diagnostics_period_s'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"controller {self.params.values['controller']} ready")
+
+    def _warm_up(self) -> None:
+        """One throw-away step on twins of the controller and ephemeris, before the graph runs.
+
+        The first call pays numba's cache load and OSQP's first solve (measured:
+        a 180 ms step 0 over DDS); a twin keeps the real controller's warm start
+        and plan untouched, so runs stay deterministic.
+        """
+        init = self.base_sc['initial_state_hill']
+        x = np.concatenate((init['position_m'], init['velocity_m_s'])).astype(float)
+        a_dist = None
+        if self.dist_model is not None:
+            from orbit_gnc_core.leo.ephemeris import ReferenceEphemeris
+            twin_ephemeris = ReferenceEphemeris(self.base_sc)
+            a_dist = self.dist_model.hill_accel(*twin_ephemeris.state_at(0.0), x)
+            twin_ephemeris.prefetch_next()
+        self._build().command(0.0, x, a_dist)
 
     def _scenario(self) -> dict:
         from orbit_gnc_core.scenario import set_dotted
@@ -140,44 +159,49 @@ class OrbitMpcNode(Node):
         # Weights and limits: the controller is rebuilt (set up once) before the next step.
         self.dirty = True
 
-    def _on_reference(self, msg: Odometry) -> None:
-        self._pair(stamp_to_ns(msg.header.stamp), 'ref', odometry_pv(msg), msg.header.stamp)
+    def _on_malformed(self, exc: Exception) -> None:
+        self.malformed += 1
+        self.get_logger().warn(f'malformed state dropped: {exc}', throttle_duration_sec=5.0)
 
-    def _on_state(self, msg: Odometry) -> None:
-        stamp_ns = stamp_to_ns(msg.header.stamp)
+    def _on_reference(self, sample: wire.OdometrySample) -> None:
+        self._pair(sample.stamp_ns, 'ref', sample.pv())
+
+    def _on_state(self, sample: wire.OdometrySample) -> None:
+        stamp_ns = sample.stamp_ns
         if stamp_ns == self.last_stamp_ns:
             self.duplicates += 1
-            self.pub.publish(self.cmd)
+            self.pub.publish(self.enc_cmd.last)
             return
         if self.last_stamp_ns is not None and stamp_ns < self.last_stamp_ns:
             return  # an old state: the plant has moved on
-        x = odometry_pv(msg)
+        x = sample.pv()
         if self.dist_model is None:
-            self._command(stamp_ns, msg.header.stamp, x, None)
+            self._command(stamp_ns, x, None)
         elif self.ephemeris is not None:
             r_ref, v_ref = self.ephemeris.state_at(stamp_ns * 1e-9)
-            self._command(stamp_ns, msg.header.stamp, x, self.dist_model.hill_accel(r_ref, v_ref, x))
+            self._command(stamp_ns, x, self.dist_model.hill_accel(r_ref, v_ref, x))
+            # Off the critical path (the plant integrates meanwhile): the next step's reference.
+            self.ephemeris.prefetch_next()
         else:
-            self._pair(stamp_ns, 'x', x, msg.header.stamp)
+            self._pair(stamp_ns, 'x', x)
 
-    def _pair(self, stamp_ns, key, value, stamp) -> None:
+    def _pair(self, stamp_ns, key, value) -> None:
         """Compute once both halves of step k are in (DDS orders per topic only)."""
         entry = self.pairer.offer(stamp_ns, key, value)
         if entry is not None:
             ref = entry['ref']
             a_dist = self.dist_model.hill_accel(ref[:3], ref[3:], entry['x'])
-            self._command(stamp_ns, stamp, entry['x'], a_dist)
+            self._command(stamp_ns, entry['x'], a_dist)
 
-    def _command(self, stamp_ns, stamp, x, a_dist) -> None:
+    def _command(self, stamp_ns, x, a_dist) -> None:
         note = rebuild_if_dirty(self, 'controller', self._build, self.get_logger())
         if note is not None:
             self.rebuild_note = note
         t0 = time.perf_counter()
         out = self.controller.command(stamp_ns * 1e-9, x, a_dist)
-        self.solve_ms.append((time.perf_counter() - t0) * 1e3)
-        self.cmd.header.stamp = stamp
-        set_vector3(self.cmd.wrench.force, out.u_hill_N)
-        self.pub.publish(self.cmd)
+        dt_ms = (time.perf_counter() - t0) * 1e3
+        self.pub.publish(self.enc_cmd.encode(stamp_ns, out.u_hill_N))
+        self.solve_ms.append(dt_ms)
         self.last_stamp_ns = stamp_ns
         self.steps += 1
         self.status_counts[out.status] += 1
@@ -185,7 +209,7 @@ class OrbitMpcNode(Node):
 
     def _publish_diagnostics(self) -> None:
         values = {'controller': self.params.values['controller'], 'steps': self.steps,
-                  'duplicate_states': self.duplicates}
+                  'duplicate_states': self.duplicates, 'malformed_states': self.malformed}
         if self.solve_ms:
             ms = np.asarray(self.solve_ms)
             values.update(step_ms_median=float(np.median(ms)), step_ms_p99=float(np.percentile(ms, 99)))

@@ -23,9 +23,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
+from orbit_gnc.ros import wire
 from orbit_gnc.ros.commands import CommandChecker
-from orbit_gnc.ros.conversions import fill_odometry_attitude, fill_odometry_pv, ns_to_stamp, \
-    seconds_to_ns, set_vector3
+from orbit_gnc.ros.conversions import ns_to_stamp, seconds_to_ns, set_vector3
 from orbit_gnc.ros.lockstep import LockstepGate
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
@@ -136,15 +136,14 @@ class OrbitSimNode(Node):
         self.pub_ref = self.create_publisher(Odometry, T.REFERENCE_ECI, STATE_QOS)
         self.pub_dist = self.create_publisher(AccelStamped, T.DISTURBANCE, STATE_QOS)
         self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        # Messages are allocated once and refilled: construction costs ~10 us each.
-        self.msg_rel = self._odom(self.frame_rel, T.FRAME_CHASER)
-        self.msg_att = self._odom(T.FRAME_ECI, 'body')
-        self.msg_att.pose.pose.orientation.w = 1.0
-        self.msg_chaser = self._odom(T.FRAME_ECI, T.FRAME_CHASER)
-        self.msg_ref = self._odom(T.FRAME_ECI, T.FRAME_REFERENCE)
+        # The lockstep states go out as CDR bytes (orbit_gnc.ros.wire): no Python message tree.
+        self.enc_rel = wire.OdometryEncoder(self.frame_rel, T.FRAME_CHASER)
+        self.enc_att = wire.OdometryEncoder(T.FRAME_ECI, 'body')
+        self.enc_chaser = wire.OdometryEncoder(T.FRAME_ECI, T.FRAME_CHASER)
+        self.enc_ref = wire.OdometryEncoder(T.FRAME_ECI, T.FRAME_REFERENCE)
         self.msg_dist = AccelStamped()
         self.msg_dist.header.frame_id = self.frame_rel
-        self.msg_clock = ClockMsg()
+        self._refresh_readers()
 
         self.checkers = {}
         self.subs = {}
@@ -153,8 +152,9 @@ class OrbitSimNode(Node):
             spec = CONTROLLERS[name]
             frame = T.FRAME_LVLH if (self.geo and name == 'position') else spec['frame']
             self.checkers[name] = CommandChecker(frame, spec['field'])
-            self.subs[name] = self.create_subscription(
-                WrenchStamped, spec['cmd_topic'], lambda m, n=name: self._on_command(n, m), COMMAND_QOS)
+            self.subs[name] = wire.subscribe(
+                self, WrenchStamped, spec['cmd_topic'], lambda m, n=name: self._on_command(n, m),
+                COMMAND_QOS, on_malformed=lambda exc, n=name: self._on_malformed(n, exc))
         self.gate = LockstepGate(self.controllers, p['command_timeout_s'], p['lost_wait_s'],
                                  p['resend_period_s'])
 
@@ -177,13 +177,6 @@ class OrbitSimNode(Node):
             f"controllers {self.controllers}")
 
     # -- helpers ------------------------------------------------------------
-    @staticmethod
-    def _odom(frame, child):
-        m = Odometry()
-        m.header.frame_id = frame
-        m.child_frame_id = child
-        return m
-
     @staticmethod
     def _now() -> float:
         # time.monotonic: rclpy's Clock.now() costs ~100 us a call here.
@@ -228,46 +221,43 @@ class OrbitSimNode(Node):
         return 'attitude' not in self.controllers or self.pub_att.get_subscription_count() >= 1
 
     # -- publishing ---------------------------------------------------------
+    def _refresh_readers(self) -> None:
+        """Cache the reader count of each optional topic (~4 us a query; refreshed every poll)."""
+        self.readers = {pub: pub.get_subscription_count() > 0 for pub in (
+            self.pub_ref, self.pub_att, self.pub_chaser, self.pub_dist)}
+
     def _publish_state(self, essential_only: bool = False) -> None:
         """Publish the state at t_k: what the controllers need first, then the rest.
 
-        Measured here, one publish of an Odometry costs ~60 us (serialisation of
-        its two 36-double covariances included), so topics nobody subscribes to
-        are skipped, and the ones controllers wait for go out before the others,
-        which then overlap with the controllers' computation.
+        The lockstep critical path is plant -> controller -> plant, so the topics
+        controllers wait for go out first; the others (and /clock) then overlap
+        with the controllers' computation. Topics nobody reads are skipped
+        (``essential_only``, a resend, publishes every lockstep input regardless).
         """
         t_ns = seconds_to_ns(self.plant.t_s)
-        if essential_only or self.pub_ref.get_subscription_count():
-            r, v = self.plant.reference_eci()
-            fill_odometry_pv(self.msg_ref, r, v, t_ns)
-            self.pub_ref.publish(self.msg_ref)
+        readers = self.readers
+        if essential_only or readers[self.pub_ref]:
+            self.pub_ref.publish(self.enc_ref.pv(t_ns, *self.plant.reference_eci()))
         x = self.x_log[-1]
-        fill_odometry_pv(self.msg_rel, x[:3], x[3:], t_ns)
-        self.pub_rel.publish(self.msg_rel)
-        if essential_only or self.pub_att.get_subscription_count():
+        self.pub_rel.publish(self.enc_rel.pv(t_ns, x[:3], x[3:]))
+        if essential_only or readers[self.pub_att]:
             if self.geo:
                 q, w = self.plant.quaternion_xyzw(), self.plant.omega_body_rad_s()
             else:  # the LEO core has no attitude model: attitude is held (identity, at rest)
                 q, w = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
-            fill_odometry_attitude(self.msg_att, q, w, t_ns)
-            self.pub_att.publish(self.msg_att)
-        if self.geo and (essential_only or self.pub_chaser.get_subscription_count()):
+            self.pub_att.publish(self.enc_att.attitude(t_ns, q, w))
+        if self.geo and (essential_only or readers[self.pub_chaser]):
             # GEO: the attitude law needs the chaser's orbit (its orbital frame)
-            r, v = self.plant.chaser_eci()
-            fill_odometry_pv(self.msg_chaser, r, v, t_ns)
-            self.pub_chaser.publish(self.msg_chaser)
+            self.pub_chaser.publish(self.enc_chaser.pv(t_ns, *self.plant.chaser_eci()))
         if essential_only:
             return
         # /clock after the state: a use_sim_time controller would otherwise handle
         # the Clock message on the critical path before the state it must answer.
-        ns_to_stamp(t_ns, self.msg_clock.clock)
-        self.pub_clock.publish(self.msg_clock)
+        self.pub_clock.publish(wire.clock_bytes(t_ns))
         p = self.params.values
-        if not self.geo and p['publish_chaser_eci'] and self.pub_chaser.get_subscription_count():
-            r, v = self.plant.chaser_eci()
-            fill_odometry_pv(self.msg_chaser, r, v, t_ns)
-            self.pub_chaser.publish(self.msg_chaser)
-        if p['publish_disturbance'] and self.pub_dist.get_subscription_count():
+        if not self.geo and p['publish_chaser_eci'] and readers[self.pub_chaser]:
+            self.pub_chaser.publish(self.enc_chaser.pv(t_ns, *self.plant.chaser_eci()))
+        if p['publish_disturbance'] and readers[self.pub_dist]:
             ns_to_stamp(t_ns, self.msg_dist.header.stamp)
             set_vector3(self.msg_dist.accel.linear, self.plant.disturbance_lvlh() if self.geo
                         else self.plant.disturbance_hill())
@@ -291,6 +281,7 @@ class OrbitSimNode(Node):
     # -- stepping -----------------------------------------------------------
     def _poll(self) -> None:
         now = self._now()
+        self._refresh_readers()
         if not self.started:
             if self._graph_ready():
                 self._start()
@@ -311,6 +302,7 @@ class OrbitSimNode(Node):
 
     def _start(self) -> None:
         self.started = True
+        self._refresh_readers()
         self.stepping_since_s = self._now()
         self.get_logger().info('graph complete: stepping')
         self._publish_state()
@@ -320,9 +312,13 @@ class OrbitSimNode(Node):
             period = self.dt_s / self.params.values['rate_factor']
             self.step_timer = self.create_timer(period, self._realtime_tick, clock=self.wall)
 
-    def _on_command(self, name: str, msg) -> None:
+    def _on_malformed(self, name: str, exc: Exception) -> None:
+        self.checkers[name].reject('malformed')
+        self.warn = f'rejected {name} command: malformed ({exc})'
+
+    def _on_command(self, name: str, sample) -> None:
         chk = self.checkers[name]
-        stamp_ns, value, reason = chk.check(msg)
+        stamp_ns, value, reason = chk.check(sample)
         if reason is not None:
             self.warn = f'rejected {name} command: {reason}'
             return

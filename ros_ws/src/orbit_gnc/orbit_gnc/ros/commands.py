@@ -1,8 +1,8 @@
 """Validation of incoming actuator commands (a plant never trusts a command).
 
-A command is rejected, and counted under its reason, when it holds NaN or
-Inf, names the wrong frame, or is stale (stamped before the step it would
-act on). Saturation is not done here: the core plant clips what it applies.
+A command is rejected, and counted under its reason, when its bytes do not
+parse (malformed), it holds NaN or Inf, names the wrong frame, or is stale
+(stamped before the step it would act on). Saturation is not done here: the core plant clips what it applies.
 """
 from __future__ import annotations
 
@@ -11,13 +11,11 @@ from collections import Counter
 
 import numpy as np
 
-from orbit_gnc.ros.conversions import stamp_to_ns
-
-REASONS = ('nan', 'inf', 'wrong_frame', 'stale', 'future')
+REASONS = ('malformed', 'nan', 'inf', 'wrong_frame', 'stale', 'future')
 
 
 class CommandChecker:
-    """Checks WrenchStamped commands for one actuator and counts rejections.
+    """Checks WrenchStamped commands (``orbit_gnc.ros.wire.WrenchSample``) and counts rejections.
 
     Parameters
     ----------
@@ -31,17 +29,16 @@ class CommandChecker:
         self.rejected = Counter({r: 0 for r in REASONS})
         self.accepted = 0
 
-    def check(self, msg) -> tuple[int, np.ndarray | None, str | None]:
+    def check(self, sample) -> tuple[int, np.ndarray | None, str | None]:
         """Return (stamp_ns, vector or None, reason or None); stale is decided by the caller."""
-        v = getattr(msg.wrench, self.field)
-        vals = (v.x, v.y, v.z)
-        stamp_ns = stamp_to_ns(msg.header.stamp)
+        vals = getattr(sample, self.field)
+        stamp_ns = sample.stamp_ns
         reason = None
         if any(math.isnan(x) for x in vals):
             reason = 'nan'
         elif any(math.isinf(x) for x in vals):
             reason = 'inf'
-        elif msg.header.frame_id != self.frame_id:
+        elif sample.frame_id != self.frame_id:
             reason = 'wrong_frame'
         if reason is not None:
             self.rejected[reason] += 1

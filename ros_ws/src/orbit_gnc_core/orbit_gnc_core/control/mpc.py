@@ -124,13 +124,15 @@ class MpcController:
         """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
         t0 = time.perf_counter()
         x = np.asarray(x_hill, dtype=float).reshape(6)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             return self._fallback(t0, 'non_finite_state', {})
         xd = self._xd
         xd[:6] = x
         xd[6:] = 0.0
-        if self.feedforward and a_dist_hill is not None and np.all(np.isfinite(a_dist_hill)):
-            xd[6:] = a_dist_hill
+        if self.feedforward and a_dist_hill is not None:
+            a = np.asarray(a_dist_hill, dtype=float)
+            if np.isfinite(a).all():
+                xd[6:] = a
         y_free = self._f_km @ xd
         q = self._gq @ y_free
         n_w = self._n_w
@@ -144,7 +146,7 @@ class MpcController:
         self.stats['solves'] += 1
         info = {'solver_status': res.status, 'iterations': res.iterations,
                 'osqp_run_time_ms': 1e3 * res.run_time_s}
-        if res.status in ACCEPTED and np.all(np.isfinite(res.x)):
+        if res.status in ACCEPTED and np.isfinite(res.x).all():
             info['active_constraints'] = int(np.count_nonzero(np.abs(res.y) > 1e-7))
             return self._accept(res.x, t0, 'ok', info)
         return self._solve_soft(q, lo, hi, t0, info)
@@ -184,8 +186,12 @@ class MpcController:
         return ControlOutput(u, status, info)
 
     def _shifted_plan(self) -> np.ndarray:
-        plan = self._plan.reshape(self.n_ctrl, 3)
-        return np.vstack((plan[1:], plan[-1:])).reshape(-1)
+        """The previous plan one step on: moves 2..Nc, the last one held."""
+        plan = self._plan
+        shifted = np.empty_like(plan)
+        shifted[:-3] = plan[3:]
+        shifted[-3:] = plan[-3:]
+        return shifted
 
     def reset(self):
         """Forget the previous plan (after a restart or a large state jump)."""

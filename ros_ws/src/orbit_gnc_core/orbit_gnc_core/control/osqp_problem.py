@@ -49,7 +49,10 @@ class OsqpProblem:
         self._prob.update_settings(**settings)
 
     def warm_start(self, x) -> None:
-        self._prob.warm_start(x=x)
+        if self._raw is not None:
+            self._raw.warm_start(x, None)
+        else:
+            self._prob.warm_start(x=x)
 
     def solve(self) -> QpResult:
         if self._raw is None:

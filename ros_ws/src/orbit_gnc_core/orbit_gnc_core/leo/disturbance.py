@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics.frames import hill_dcm, hill_to_eci_state
+from .fast_frames import hill_disturbance
 from .fast_propagator import pack_force_model, pair_perturbation, reference_accel
 from .force_model import LeoForceModel
 
@@ -26,7 +27,15 @@ class DisturbanceModel:
         return cls(LeoForceModel.from_scenario(sc))
 
     def hill_accel(self, r_ref_eci_m, v_ref_eci_m_s, x_hill) -> np.ndarray:
-        """d = C_hill_eci (a_p(chaser) - a_p(reference)) from the reference state and Hill state."""
+        """d = C_hill_eci (a_p(chaser) - a_p(reference)) from the reference state and Hill state.
+
+        Compiled (``fast_frames.hill_disturbance``); :meth:`hill_accel_numpy` is the reference.
+        """
+        return hill_disturbance(np.asarray(r_ref_eci_m, dtype=float), np.asarray(v_ref_eci_m_s, dtype=float),
+                                np.asarray(x_hill, dtype=float), *self._packed)
+
+    def hill_accel_numpy(self, r_ref_eci_m, v_ref_eci_m_s, x_hill) -> np.ndarray:
+        """The same estimate with the readable numpy frame functions."""
         r_ref = np.asarray(r_ref_eci_m, dtype=float)
         v_ref = np.asarray(v_ref_eci_m_s, dtype=float)
         y = np.empty(12)

@@ -36,16 +36,31 @@ class ReferenceEphemeris:
     def _reset(self):
         self._y = self._y0.copy()
         self._k = 0
+        self._prev = None   # (k, y) one step behind: what a prefetch has moved past
+
+    def _advance(self) -> None:
+        self._prev = (self._k, self._y)
+        self._y = rk4_pair(self._y, np.zeros(3), self.dt_s, self.plant_step_s, *self._packed)
+        self._k += 1
 
     def state_at(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Reference (r [m], v [m/s]) at ``t_s``, a multiple of the control step [s]."""
         k = int(round(t_s / self.dt_s))
         if abs(k * self.dt_s - t_s) > 1e-6 * self.dt_s or k < 0:
             raise ValueError(f't_s={t_s!r} is invalid: must be a non-negative multiple of control_dt_s={self.dt_s}')
+        if self._prev is not None and k == self._prev[0]:
+            y = self._prev[1]
+            return y[6:9].copy(), y[9:12].copy()
         if k < self._k:
             self._reset()   # a restarted plant: propagate again from the epoch
-        zero = np.zeros(3)
         while self._k < k:
-            self._y = rk4_pair(self._y, zero, self.dt_s, self.plant_step_s, *self._packed)
-            self._k += 1
+            self._advance()
         return self._y[6:9].copy(), self._y[9:12].copy()
+
+    def prefetch_next(self) -> None:
+        """Propagate one control step ahead now, so the next ``state_at`` is a lookup.
+
+        A controller calls it after publishing its command, while the plant
+        integrates; the state it last asked for stays available.
+        """
+        self._advance()

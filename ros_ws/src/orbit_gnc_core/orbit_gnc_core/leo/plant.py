@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics.frames import eci_to_hill_relative, hill_dcm, hill_to_eci_state
+from ..dynamics.frames import hill_dcm, hill_to_eci_state
 from ..dynamics.integrators import dop853_propagate, rk4_propagate
 from ..dynamics.kepler import elements_to_rv
 from ..validation import require_choice, require_positive, require_vector
+from .fast_frames import hill_relative_from_pair
 from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_pair
 from .force_model import LeoForceModel
 
@@ -87,10 +88,11 @@ class LeoPlant:
         return reference_accel(self._rv.reshape(-1), *self._packed)
 
     def relative_state_hill(self) -> np.ndarray:
-        """Exact Hill relative state [dx dy dz dvx dvy dvz] (m, m/s), from the two ECI states."""
-        r_ref, v_ref = self.reference_eci()
-        r_c, v_c = self.chaser_eci()
-        return eci_to_hill_relative(r_ref, v_ref, r_c, v_c, self.reference_accel_eci())
+        """Exact Hill relative state [dx dy dz dvx dvy dvz] (m, m/s), from the two ECI states.
+
+        Compiled (``fast_frames``); ``eci_to_hill_relative`` is the numpy reference.
+        """
+        return hill_relative_from_pair(self._rv.reshape(-1), *self._packed)
 
     def disturbance_hill(self) -> np.ndarray:
         """Modelled differential perturbation (chaser minus reference) [m/s^2], Hill axes."""
