@@ -1,7 +1,7 @@
 """Lockstep steps/s of the LEO graph over DDS against the same scenario in-process,
 and the real-time step-period jitter at 1x and 10x.
 
-Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--profile]
+Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--profile] [--trace | --only-trace]
 
 Rows:
 - ``leo_mpc`` / ``leo_lqr`` as shipped (60 s control step, 1 s RK4 substeps):
@@ -45,13 +45,16 @@ def in_process_steps_per_s(scenario: str, overrides: dict, steps: int) -> float:
 
 
 def graph_steps_per_s(scenario: str, overrides: dict, steps: int, executor: str = 'events',
-                      bag: bool = False, profile_dir: str | None = None) -> float | None:
+                      bag: bool = False, profile_dir: str | None = None,
+                      trace_dir: str | None = None) -> float | None:
     from orbit_gnc_core.scenario import load_scenario
 
     dt = load_scenario(scenario, overrides)['simulation']['control_dt_s']
     os.environ['ORBIT_GNC_EXECUTOR'] = executor
     if profile_dir:
         os.environ['ORBIT_GNC_PROFILE_DIR'] = profile_dir
+    if trace_dir:
+        os.environ['ORBIT_GNC_TRACE_DIR'] = trace_dir
     try:
         with tempfile.TemporaryDirectory() as tmp:
             res = run_graph(RunOptions(scenario, dt * steps, overrides=overrides, timeout_s=600,
@@ -63,6 +66,7 @@ def graph_steps_per_s(scenario: str, overrides: dict, steps: int, executor: str 
     finally:
         os.environ.pop('ORBIT_GNC_EXECUTOR', None)
         os.environ.pop('ORBIT_GNC_PROFILE_DIR', None)
+        os.environ.pop('ORBIT_GNC_TRACE_DIR', None)
 
 
 def jitter(rate: float, steps: int) -> dict | None:
@@ -87,13 +91,36 @@ def print_profile(path: Path, top: int = 12) -> None:
     pstats.Stats(str(path)).sort_stats('tottime').print_stats(top)
 
 
+def print_trace(steps: int) -> None:
+    """Where one lockstep step of leo_mpc goes: plant -> DDS -> MPC -> DDS -> plant."""
+    from orbit_gnc.ros.trace import segments
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rate = graph_steps_per_s('leo_mpc', {}, steps, 'events', trace_dir=tmp)
+        files = [Path(tmp) / f'{n}.json' for n in ('orbit_sim_node', 'orbit_mpc_node')]
+        if rate is None or not all(f.exists() for f in files):
+            print('trace: run failed')
+            return
+        print(f'critical path of one leo_mpc lockstep step (medians, {steps} steps, {rate:.0f} steps/s)')
+        for name, us in segments(*files).items():
+            print(f'  {name:<40}{us:>8.0f} us')
+        print()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--steps', type=int, default=2000, help='lockstep steps per run')
     ap.add_argument('--rt-steps', type=int, default=100, help='real-time steps at 1x (10x: 5x more)')
     ap.add_argument('--profile', action='store_true', help='cProfile the plant and controller')
+    ap.add_argument('--trace', action='store_true',
+                    help='median time of each segment of the lockstep critical path (leo_mpc)')
+    ap.add_argument('--only-trace', action='store_true', help='the --trace table alone')
     ap.add_argument('--no-recorder', action='store_true')
     args = ap.parse_args(argv)
+    if args.trace or args.only_trace:
+        print_trace(args.steps)
+        if args.only_trace:
+            return 0
 
     fast = {'simulation': {'plant_step_s': 60.0}}
     rows = [('leo_mpc', 'leo_mpc', {}), ('leo_lqr', 'leo_lqr', {}),

@@ -35,6 +35,7 @@ from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import is_geo, load_scenario_param
+from orbit_gnc.ros.trace import StepTrace
 
 KINDS = ('mpc', 'lqr', 'lqr_saturated', 'pd')
 # Node parameter -> scenario key it overrides (the core reads the scenario).
@@ -95,6 +96,7 @@ class OrbitMpcNode(Node):
         self.dirty = False
         self.last_stamp_ns = None
         self.enc_cmd = wire.WrenchEncoder(T.FRAME_HILL)
+        self.trace = StepTrace('orbit_mpc_node')
         self.status_counts = Counter()
         self.solve_ms = deque(maxlen=500)
         self.last_info = {}
@@ -102,10 +104,6 @@ class OrbitMpcNode(Node):
         self.duplicates = 0
         self.malformed = 0
         self.rebuild_note = ''
-        self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
-        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        self.sub = wire.subscribe(self, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS,
-                                  on_malformed=self._on_malformed)
         # Feed-forward needs the reference ephemeris: propagated on board (own, the
         # default: one message per step) or taken from /orbit/reference_eci (topic).
         self.dist_model = None
@@ -120,7 +118,13 @@ class OrbitMpcNode(Node):
             else:
                 self.sub_ref = wire.subscribe(self, Odometry, T.REFERENCE_ECI, self._on_reference,
                                               STATE_QOS, on_malformed=self._on_malformed)
+        # Warm up before the state subscription exists: the plant starts stepping
+        # once it sees it matched, and the first state must not wait on compilation.
         self._warm_up()
+        self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
+        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.sub = wire.subscribe(self, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS,
+                                  on_malformed=self._on_malformed)
         self.create_timer(self.params.values['diagnostics_period_s'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"controller {self.params.values['controller']} ready")
@@ -167,6 +171,7 @@ class OrbitMpcNode(Node):
         self._pair(sample.stamp_ns, 'ref', sample.pv())
 
     def _on_state(self, sample: wire.OdometrySample) -> None:
+        self.trace.mark('state_in')
         stamp_ns = sample.stamp_ns
         if stamp_ns == self.last_stamp_ns:
             self.duplicates += 1
@@ -200,12 +205,21 @@ class OrbitMpcNode(Node):
         t0 = time.perf_counter()
         out = self.controller.command(stamp_ns * 1e-9, x, a_dist)
         dt_ms = (time.perf_counter() - t0) * 1e3
-        self.pub.publish(self.enc_cmd.encode(stamp_ns, out.u_hill_N))
+        command = self.enc_cmd.encode(stamp_ns, out.u_hill_N)
+        self.trace.mark('command_publish')
+        self.pub.publish(command)
+        self.trace.mark('command_sent')
         self.solve_ms.append(dt_ms)
         self.last_stamp_ns = stamp_ns
         self.steps += 1
         self.status_counts[out.status] += 1
         self.last_info = out.info
+
+    def finish(self) -> None:
+        """On shutdown (``orbit_gnc.ros.spin.run``): write the step trace if one was asked for."""
+        trace = getattr(self, 'trace', None)
+        if trace is not None:
+            trace.dump()
 
     def _publish_diagnostics(self) -> None:
         values = {'controller': self.params.values['controller'], 'steps': self.steps,

@@ -31,6 +31,7 @@ from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterErro
 from orbit_gnc.ros.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import is_geo, load_scenario_param
+from orbit_gnc.ros.trace import StepTrace
 
 # Which topic each controller kind reads and which command it answers with.
 CONTROLLERS = {
@@ -145,6 +146,7 @@ class OrbitSimNode(Node):
         self.msg_dist.header.frame_id = self.frame_rel
         self._refresh_readers()
 
+        self.trace = StepTrace('orbit_sim_node')
         self.checkers = {}
         self.subs = {}
         self.latest = {}  # realtime: name -> (stamp_ns, vector)
@@ -239,7 +241,10 @@ class OrbitSimNode(Node):
         if essential_only or readers[self.pub_ref]:
             self.pub_ref.publish(self.enc_ref.pv(t_ns, *self.plant.reference_eci()))
         x = self.x_log[-1]
-        self.pub_rel.publish(self.enc_rel.pv(t_ns, x[:3], x[3:]))
+        state = self.enc_rel.pv(t_ns, x[:3], x[3:])
+        self.trace.mark('state_publish')
+        self.pub_rel.publish(state)
+        self.trace.mark('state_sent')
         if essential_only or readers[self.pub_att]:
             if self.geo:
                 q, w = self.plant.quaternion_xyzw(), self.plant.omega_body_rad_s()
@@ -317,6 +322,7 @@ class OrbitSimNode(Node):
         self.warn = f'rejected {name} command: malformed ({exc})'
 
     def _on_command(self, name: str, sample) -> None:
+        self.trace.mark('command_in')
         chk = self.checkers[name]
         stamp_ns, value, reason = chk.check(sample)
         if reason is not None:
@@ -357,6 +363,7 @@ class OrbitSimNode(Node):
         self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
 
     def _step(self, u, torque=None) -> None:
+        self.trace.mark('step_start')
         applied, applied_torque = self._plant_step(self.plant, u, torque, self.dt_s)
         self.k += 1
         self.u_log.append(applied.tolist())
@@ -408,6 +415,7 @@ class OrbitSimNode(Node):
                     self.pub_dist, self.pub_diag):
             if not pub.wait_for_all_acked(Duration(seconds=1.0)):
                 self.get_logger().debug(f'{pub.topic_name}: not all samples acknowledged')
+        self.trace.dump()
         path = self.params.values['result_path']
         if path:
             self._write_result(path)

@@ -7,6 +7,7 @@ SingleThreadedExecutor, and lockstep throughput is bound by that round trip.
 """
 from __future__ import annotations
 
+import gc
 import os
 import sys
 
@@ -41,6 +42,11 @@ def run(node_factory, args=None, slice_s: float = 0.1, startup_errors: tuple = (
         node = node_factory()
         executor = make_executor()
         executor.add_node(node)
+        # Everything built so far (modules, numba dispatchers, the core objects)
+        # lives as long as the process: freezing it keeps the collector's full
+        # passes short (measured before: 10 ms steps in 0.1% of a lockstep run).
+        # No gc.collect() first: it takes ~40 ms, and peers may be waiting already.
+        gc.freeze()
         # A node that ends by itself (the plant at scenario end) completes
         # node.done_future; the others spin until Ctrl-C / SIGTERM.
         # spin() and spin_until_future_complete() without a timeout never
