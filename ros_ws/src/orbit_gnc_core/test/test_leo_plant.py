@@ -97,3 +97,26 @@ def test_ephemeris_prefetch_gives_the_same_states_and_keeps_the_last_one():
         ahead.prefetch_next()
         # A resent state (same stamp after the prefetch) is a lookup, not a propagation from t = 0.
         assert np.array_equal(ahead.state_at(k * dt)[0], r) and ahead._k == k + 1
+
+
+@pytest.mark.parametrize('dt_s,h_max_s', [(60.0, 1.0), (60.0, 60.0), (10.0, 3.0), (0.1, 0.1)])
+def test_split_rk4_is_rk4_pair_bit_for_bit(dt_s, h_max_s):
+    from orbit_gnc_core.leo.fast_propagator import rk4_chaser, rk4_pair, rk4_reference_stages
+    plant = LeoPlant.from_scenario(SC)
+    plant.step([0.2, -0.1, 0.05], 600.0)
+    y, a = plant._rv.reshape(-1).copy(), np.array([1e-4, -2e-4, 3e-5])
+    stages, ref_final = rk4_reference_stages(y, dt_s, h_max_s, *plant._packed)
+    assert np.array_equal(rk4_chaser(y, stages, ref_final, a, dt_s, *plant._packed),
+                          rk4_pair(y, a, dt_s, h_max_s, *plant._packed))
+
+
+def test_prepared_step_gives_the_same_trajectory():
+    ahead, plain = LeoPlant.from_scenario(SC), LeoPlant.from_scenario(SC)
+    dt = SC['simulation']['control_dt_s']
+    for k in range(30):
+        ahead.prepare_step(dt)
+        if k == 10:
+            ahead.prepare_step(2 * dt)   # prepared for another step length: redone, not misused
+        ahead.step([0.2, -0.1, 0.05 * k], dt)
+        plain.step([0.2, -0.1, 0.05 * k], dt)
+        assert np.array_equal(ahead._rv, plain._rv)

@@ -123,6 +123,8 @@ class OrbitSimNode(Node):
         # real-time step late (measured: 185 ms instead of 100 ms at 1x).
         self._plant_step(copy.deepcopy(self.plant), np.zeros(3), np.zeros(3), p['control_dt_s'])
         self.dt_s = p['control_dt_s']
+        # LEO: the reference half of the next step is integrated while controllers compute.
+        self._prepare_step = getattr(self.plant, 'prepare_step', lambda dt_s: None)
         self.n_steps = int(round(p['duration_s'] / self.dt_s))
         self.k = 0
         self.controllers = list(p['controllers'])
@@ -313,6 +315,7 @@ class OrbitSimNode(Node):
         self._publish_state()
         if self.params.values['mode'] == 'lockstep':
             self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
+            self._prepare_step(self.dt_s)
         else:
             period = self.dt_s / self.params.values['rate_factor']
             self.step_timer = self.create_timer(period, self._realtime_tick, clock=self.wall)
@@ -361,6 +364,7 @@ class OrbitSimNode(Node):
             return
         self._publish_state()
         self.gate.begin(seconds_to_ns(self.plant.t_s), self._now())
+        self._prepare_step(self.dt_s)
 
     def _step(self, u, torque=None) -> None:
         self.trace.mark('step_start')

@@ -168,7 +168,7 @@ class MpcController:
         return self._fallback(t0, 'solver_failed', info)
 
     def _accept(self, w, t0, status, info):
-        w = np.clip(w, -1.0, 1.0)
+        w = np.minimum(np.maximum(w, -1.0), 1.0)  # np.clip, without ~5 us of dispatch
         self._plan = w
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(self.u_max_N * w[:3], status, info)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..validation import require_positive
-from .fast_propagator import pack_force_model, rk4_pair
+from .fast_propagator import pack_force_model, rk4_reference_stages
 from .force_model import LeoForceModel
 from .plant import reference_state_from_scenario
 
@@ -40,7 +40,9 @@ class ReferenceEphemeris:
 
     def _advance(self) -> None:
         self._prev = (self._k, self._y)
-        self._y = rk4_pair(self._y, np.zeros(3), self.dt_s, self.plant_step_s, *self._packed)
+        y = self._y.copy()
+        _, y[6:12] = rk4_reference_stages(self._y, self.dt_s, self.plant_step_s, *self._packed)
+        self._y = y
         self._k += 1
 
     def state_at(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -129,3 +129,83 @@ def pack_force_model(force_model):
     params = np.array([e.mu_m3_s2, e.r_eq_m, e.j2, e.omega_rad_s, force_model.ballistic_m2_kg,
                        j2_ref, drag_ref])
     return params, np.ascontiguousarray(force_model.atmosphere.table_km, dtype=float), bool(force_model.corotating)
+
+
+# -- the same RK4 split in two: the reference ahead of time, the chaser once thrust is known --
+# The reference rows of rk4_pair never depend on the chaser or the thrust, so a
+# lockstep plant can integrate them while it waits for its controllers and
+# only the chaser half stays on the critical path. Same operations in the same
+# order as rk4_pair: the result is bit for bit the same (test_leo_plant).
+
+@njit(cache=True)
+def rk4_reference_stages(y0, duration_s, h_max_s, params, table, corotating):
+    """Reference RK4 stage inputs (n, 4, 6) over ``duration_s`` and its final state (6,).
+
+    ``y0`` is the full pair state (12,); only rows 6..11 are used.
+    """
+    n = max(1, int(math.ceil(duration_s / h_max_s - 1e-9)))
+    h = duration_s / n
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
+                                                        params[3], params[4], params[5], params[6])
+    stages = np.empty((n, 4, 6))
+    y = y0[6:12].copy()
+    k = np.empty((4, 6))
+    for i in range(n):
+        for s in range(4):
+            if s == 0:
+                for j in range(6):
+                    stages[i, 0, j] = y[j]
+            else:
+                c = h if s == 3 else 0.5 * h
+                for j in range(6):
+                    stages[i, s, j] = y[j] + c * k[s - 1, j]
+            r = stages[i, s]
+            f = _accel(r[0], r[1], r[2], r[3], r[4], r[5], mu, re, j2, omega_e, ballistic, table,
+                       corotating, j2_ref, drag_ref)
+            k[s, 0], k[s, 1], k[s, 2] = r[3], r[4], r[5]
+            k[s, 3], k[s, 4], k[s, 5] = f[0], f[1], f[2]
+        for j in range(6):
+            y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
+    return stages, y
+
+
+@njit(cache=True)
+def rk4_chaser(y0, stages, y_ref_final, a_hill_m_s2, duration_s, params, table, corotating):
+    """Finish :func:`rk4_pair` from precomputed reference stages: the pair state (12,) at the end."""
+    n = stages.shape[0]
+    h = duration_s / n
+    mu, re, j2, omega_e, ballistic = params[0], params[1], params[2], params[3], params[4]
+    y = y0[0:6].copy()
+    tmp = np.empty(6)
+    k = np.empty((4, 6))
+    for i in range(n):
+        for s in range(4):
+            if s == 0:
+                for j in range(6):
+                    tmp[j] = y[j]
+            else:
+                c = h if s == 3 else 0.5 * h
+                for j in range(6):
+                    tmp[j] = y[j] + c * k[s - 1, j]
+            r = stages[i, s]
+            rx, ry, rz, vx, vy, vz = r[0], r[1], r[2], r[3], r[4], r[5]
+            rn = math.sqrt(rx * rx + ry * ry + rz * rz)
+            hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+            xh = (rx / rn, ry / rn, rz / rn)
+            zh = (hx / hn, hy / hn, hz / hn)
+            yh = (zh[1] * xh[2] - zh[2] * xh[1], zh[2] * xh[0] - zh[0] * xh[2],
+                  zh[0] * xh[1] - zh[1] * xh[0])
+            t0 = a_hill_m_s2[0] * xh[0] + a_hill_m_s2[1] * yh[0] + a_hill_m_s2[2] * zh[0]
+            t1 = a_hill_m_s2[0] * xh[1] + a_hill_m_s2[1] * yh[1] + a_hill_m_s2[2] * zh[1]
+            t2 = a_hill_m_s2[0] * xh[2] + a_hill_m_s2[1] * yh[2] + a_hill_m_s2[2] * zh[2]
+            c_acc = _accel(tmp[0], tmp[1], tmp[2], tmp[3], tmp[4], tmp[5], mu, re, j2, omega_e,
+                           ballistic, table, corotating, 1.0, 1.0)
+            k[s, 0], k[s, 1], k[s, 2] = tmp[3], tmp[4], tmp[5]
+            k[s, 3], k[s, 4], k[s, 5] = c_acc[0] + t0, c_acc[1] + t1, c_acc[2] + t2
+        for j in range(6):
+            y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
+    out = np.empty(12)
+    out[0:6] = y
+    out[6:12] = y_ref_final
+    return out

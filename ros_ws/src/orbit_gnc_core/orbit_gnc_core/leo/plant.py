@@ -15,7 +15,8 @@ from ..dynamics.integrators import dop853_propagate, rk4_propagate
 from ..dynamics.kepler import elements_to_rv
 from ..validation import require_choice, require_positive, require_vector
 from .fast_frames import hill_relative_from_pair
-from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_pair
+from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_chaser, \
+    rk4_reference_stages
 from .force_model import LeoForceModel
 
 
@@ -56,6 +57,7 @@ class LeoPlant:
         self._rv = np.array(rv_pair_eci, dtype=float).reshape(2, 6)
         self.t_s = 0.0
         self.last_applied_N = np.zeros(3)
+        self._prepared = None   # (dt_s, reference state, stages, final reference): see prepare_step
 
     @classmethod
     def from_scenario(cls, sc: dict) -> 'LeoPlant':
@@ -103,17 +105,41 @@ class LeoPlant:
     def saturate(self, u_hill_N) -> np.ndarray:
         """Per-axis clip to the thruster limits; non-finite commands become zero thrust."""
         u = np.asarray(u_hill_N, dtype=float).reshape(3)
-        if not np.all(np.isfinite(u)):
+        if not np.isfinite(u).all():
             return np.zeros(3)
-        return np.clip(u, -self.max_force_N, self.max_force_N)
+        # min(max()) is np.clip without its ~5 us of Python dispatch (same values).
+        return np.minimum(np.maximum(u, -self.max_force_N), self.max_force_N)
+
+    def prepare_step(self, dt_s: float) -> None:
+        """Integrate the reference over the next ``dt_s`` [s] now, ahead of the thrust.
+
+        The reference never depends on the chaser or the thrust, so a lockstep
+        plant calls this while it waits for its controllers; :meth:`step` then
+        integrates only the chaser. The result is bit for bit the same with or
+        without it (``rk4`` only; the other integrators ignore it).
+        """
+        if self.integrator != 'rk4':
+            return
+        y = self._rv.reshape(-1)
+        stages, ref_final = rk4_reference_stages(y, dt_s, self.plant_step_s, *self._packed)
+        self._prepared = (dt_s, y[6:12].copy(), stages, ref_final)
+
+    def _prepared_for(self, dt_s: float):
+        p = self._prepared
+        if p is None or p[0] != dt_s or not np.array_equal(p[1], self._rv[1]):
+            self.prepare_step(dt_s)
+            p = self._prepared
+        return p
 
     def step(self, u_hill_N, dt_s: float) -> np.ndarray:
         """Advance ``dt_s`` [s] with thrust ``u_hill_N`` [N] held in Hill axes; return the applied thrust."""
         dt_s = require_positive('dt_s', dt_s)
         u = self.saturate(u_hill_N)
         a_thrust_hill = u / self.mass_kg
-        if self.integrator == 'rk4':
-            y1 = rk4_pair(self._rv.reshape(-1), a_thrust_hill, dt_s, self.plant_step_s, *self._packed)
+        if self.integrator == 'rk4':  # rk4_pair, split: reference (maybe ahead of time), then chaser
+            _, _, stages, ref_final = self._prepared_for(dt_s)
+            y1 = rk4_chaser(self._rv.reshape(-1), stages, ref_final, a_thrust_hill, dt_s, *self._packed)
+            self._prepared = None
         else:
             y1 = self._propagate_numpy(a_thrust_hill, dt_s)
         self._rv = y1.reshape(2, 6)
