@@ -34,10 +34,9 @@ class CommandChecker:
         vals = getattr(sample, self.field)
         stamp_ns = sample.stamp_ns
         reason = None
-        if any(math.isnan(x) for x in vals):
-            reason = 'nan'
-        elif any(math.isinf(x) for x in vals):
-            reason = 'inf'
+        x, y, z = vals
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            reason = 'nan' if (math.isnan(x) or math.isnan(y) or math.isnan(z)) else 'inf'
         elif sample.frame_id != self.frame_id:
             reason = 'wrong_frame'
         if reason is not None:

@@ -23,6 +23,7 @@ import scipy.sparse as sp
 from ..validation import (ParameterError, require_bounds, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
+from .mpc_kernels import clipped_moves, load_state, output_bounds
 from .osqp_problem import OsqpProblem
 from .output import ControlOutput
 from .prediction import condensed_prediction
@@ -85,6 +86,7 @@ class MpcController:
         pred = condensed_prediction(self.model, self.n_pred, self.n_ctrl, self.u_max_N)
         self._f_km = np.hstack((pred.Fx, pred.Fd)) / M_PER_KM   # y_free = F [x; d]
         self._xd = np.zeros(9)
+        self._no_dist = np.zeros(3)
         g_km = pred.G / M_PER_KM
         self._q_km = np.diag(q) * M_PER_KM**2
         q_bar = np.kron(np.eye(self.n_pred), q * M_PER_KM**2)
@@ -124,31 +126,27 @@ class MpcController:
         """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
         t0 = time.perf_counter()
         x = np.asarray(x_hill, dtype=float).reshape(6)
-        if not np.isfinite(x).all():
+        a = self._no_dist if a_dist_hill is None else np.asarray(a_dist_hill, dtype=float).reshape(3)
+        if not load_state(x, a, self.feedforward and a_dist_hill is not None, self._xd):
             return self._fallback(t0, 'non_finite_state', {})
-        xd = self._xd
-        xd[:6] = x
-        xd[6:] = 0.0
-        if self.feedforward and a_dist_hill is not None:
-            a = np.asarray(a_dist_hill, dtype=float)
-            if np.isfinite(a).all():
-                xd[6:] = a
-        y_free = self._f_km @ xd
+        y_free = self._f_km @ self._xd
         q = self._gq @ y_free
         n_w = self._n_w
-        np.subtract(self._y_lo_km, y_free, out=self._l_hard[n_w:])
-        np.subtract(self._y_hi_km, y_free, out=self._u_hard[n_w:])
+        output_bounds(self._y_lo_km, self._y_hi_km, y_free, self._l_hard, self._u_hard, n_w,
+                      self._hard.inf)
         lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
-        self._hard.update(q, self._l_hard, self._u_hard)
+        self._hard.update(q, self._l_hard, self._u_hard, clipped=True)
         if self._plan is not None:
             self._hard.warm_start(self._shifted_plan())
-        res = self._hard.solve()
+        status, w, y, iterations, run_time_s = self._hard.solve_raw()
         self.stats['solves'] += 1
-        info = {'solver_status': res.status, 'iterations': res.iterations,
-                'osqp_run_time_ms': 1e3 * res.run_time_s}
-        if res.status in ACCEPTED and np.isfinite(res.x).all():
-            info['active_constraints'] = int(np.count_nonzero(np.abs(res.y) > 1e-7))
-            return self._accept(res.x, t0, 'ok', info)
+        info = {'solver_status': status, 'iterations': iterations, 'osqp_run_time_ms': 1e3 * run_time_s}
+        if status in ACCEPTED:
+            w_clipped = np.empty(n_w)
+            finite, active = clipped_moves(w, y, 1e-7, w_clipped)
+            if finite:
+                info['active_constraints'] = active
+                return self._accept_clipped(w_clipped, t0, 'ok', info)
         return self._solve_soft(q, lo, hi, t0, info)
 
     def _solve_soft(self, q, lo, hi, t0, info):
@@ -168,7 +166,9 @@ class MpcController:
         return self._fallback(t0, 'solver_failed', info)
 
     def _accept(self, w, t0, status, info):
-        w = np.minimum(np.maximum(w, -1.0), 1.0)  # np.clip, without ~5 us of dispatch
+        return self._accept_clipped(np.minimum(np.maximum(w, -1.0), 1.0), t0, status, info)
+
+    def _accept_clipped(self, w, t0, status, info):
         self._plan = w
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(self.u_max_N * w[:3], status, info)

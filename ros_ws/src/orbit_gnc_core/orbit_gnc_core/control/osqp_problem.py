@@ -29,17 +29,21 @@ class OsqpProblem:
     def __init__(self, P, A, l, u, settings: dict):
         self._prob = osqp.OSQP()
         inf = osqp.constant('OSQP_INFTY')
-        self._inf = inf
+        self.inf = inf
         self._prob.setup(P=P, q=np.zeros(P.shape[0]), A=A, l=np.maximum(l, -inf), u=np.minimum(u, inf),
                          **settings)
         self._raw = getattr(self._prob, '_solver', None)
         if not hasattr(self._raw, 'update_data_vec'):
             self._raw = None
 
-    def update(self, q, l, u) -> None:
-        """New linear cost and bounds (infinite bounds allowed; clipped in place to OSQP's infinity)."""
-        np.maximum(l, -self._inf, out=l)
-        np.minimum(u, self._inf, out=u)
+    def update(self, q, l, u, clipped: bool = False) -> None:
+        """New linear cost and bounds (infinite bounds allowed; clipped in place to OSQP's infinity).
+
+        ``clipped=True``: the caller has already clipped l, u to +-``self.inf``.
+        """
+        if not clipped:
+            np.maximum(l, -self.inf, out=l)
+            np.minimum(u, self.inf, out=u)
         if self._raw is not None:
             self._raw.update_data_vec(q=q, l=l, u=u)
         else:
@@ -53,6 +57,15 @@ class OsqpProblem:
             self._raw.warm_start(x, None)
         else:
             self._prob.warm_start(x=x)
+
+    def solve_raw(self) -> tuple:
+        """(status, x, y, iterations, run_time_s): :meth:`solve` without the result object."""
+        if self._raw is None:
+            r = self.solve()
+            return r.status, r.x, r.y, r.iterations, r.run_time_s
+        self._raw.solve()
+        info, sol = self._raw.info, self._raw.solution
+        return info.status, sol.x, sol.y, info.iter, info.run_time
 
     def solve(self) -> QpResult:
         if self._raw is None:

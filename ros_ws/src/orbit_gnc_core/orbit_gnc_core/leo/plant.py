@@ -57,7 +57,7 @@ class LeoPlant:
         self._rv = np.array(rv_pair_eci, dtype=float).reshape(2, 6)
         self.t_s = 0.0
         self.last_applied_N = np.zeros(3)
-        self._prepared = None   # (dt_s, reference state, stages, final reference): see prepare_step
+        self._prepared = None   # (dt_s, the _rv it was made from, stages, final reference): prepare_step
 
     @classmethod
     def from_scenario(cls, sc: dict) -> 'LeoPlant':
@@ -120,13 +120,14 @@ class LeoPlant:
         """
         if self.integrator != 'rk4':
             return
-        y = self._rv.reshape(-1)
-        stages, ref_final = rk4_reference_stages(y, dt_s, self.plant_step_s, *self._packed)
-        self._prepared = (dt_s, y[6:12].copy(), stages, ref_final)
+        stages, ref_final = rk4_reference_stages(self._rv.reshape(-1), dt_s, self.plant_step_s,
+                                                 *self._packed)
+        self._prepared = (dt_s, self._rv, stages, ref_final)
 
     def _prepared_for(self, dt_s: float):
         p = self._prepared
-        if p is None or p[0] != dt_s or not np.array_equal(p[1], self._rv[1]):
+        # _rv is replaced (never changed in place) by each step: identity marks the state.
+        if p is None or p[0] != dt_s or p[1] is not self._rv:
             self.prepare_step(dt_s)
             p = self._prepared
         return p
