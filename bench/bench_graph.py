@@ -1,19 +1,22 @@
 """Lockstep steps/s of the LEO graph over DDS against the same scenario in-process,
-and the real-time step-period jitter at 1x and 10x.
+the real-time step-period jitter at 1x and 10x, and (``--trace``) where one
+lockstep step's time goes.
 
-Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--profile] [--trace | --only-trace]
+Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--repeat K] [--trace] [--profile]
+      .venv/bin/python bench/bench_graph.py --only-trace      (the breakdown alone)
 
 Rows:
-- ``leo_mpc`` / ``leo_lqr`` as shipped (60 s control step, 1 s RK4 substeps):
-  the physics (60 RK4 substeps a step) dominates, in-process and over DDS alike.
-- ``*_fast_plant``: the same graph with one RK4 substep per control step, so that
-  what is left is the graph's own cost (serialisation, DDS round trip, executor):
-  the number to hold against the 2,000 steps/s target.
+- ``leo_mpc`` / ``leo_lqr`` as shipped (60 s control step, 60 RK4 substeps of
+  1 s): the graph the 2,000 steps/s target is about.
+- ``*_fast_plant``: one RK4 substep per control step, to show how much of a
+  step is physics and how much is the graph's own cost.
 Columns: in-process ``run_closed_loop``; DDS with EventsExecutor (default);
 DDS with SingleThreadedExecutor; DDS with the MCAP recorder on every topic.
-Steps/s over DDS count only the stepping (plant's wall time from the first
-state to the last step), not process start-up and discovery.
-Nothing here is asserted; numbers depend on the machine and its load.
+Each DDS cell is the median (min-max) of ``--repeat`` runs: on this 2-core VM
+identical runs differ by up to 25 %. Steps/s over DDS count only the stepping
+(plant's wall time from its first state to its last step: the first round trip
+and the MPC's infeasible-start steps included), not process start-up and
+discovery. Nothing here is asserted; numbers depend on the machine and its load.
 """
 from __future__ import annotations
 
@@ -107,6 +110,17 @@ def print_trace(steps: int) -> None:
         print()
 
 
+def repeated(run, n: int) -> list[float]:
+    """``n`` results of ``run()`` (failed runs left out)."""
+    return [r for r in (run() for _ in range(n)) if r]
+
+
+def fmt_runs(values) -> str:
+    if not values:
+        return 'n/a'
+    return f'{np.median(values):.0f} ({min(values):.0f}-{max(values):.0f})'
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--steps', type=int, default=2000, help='lockstep steps per run')
@@ -115,25 +129,27 @@ def main(argv=None) -> int:
     ap.add_argument('--trace', action='store_true',
                     help='median time of each segment of the lockstep critical path (leo_mpc)')
     ap.add_argument('--only-trace', action='store_true', help='the --trace table alone')
+    ap.add_argument('--repeat', type=int, default=3, help='runs per DDS cell (the machine is noisy)')
     ap.add_argument('--no-recorder', action='store_true')
     args = ap.parse_args(argv)
-    if args.trace or args.only_trace:
+    if args.only_trace:
         print_trace(args.steps)
-        if args.only_trace:
-            return 0
+        return 0
 
     fast = {'simulation': {'plant_step_s': 60.0}}
     rows = [('leo_mpc', 'leo_mpc', {}), ('leo_lqr', 'leo_lqr', {}),
             ('leo_mpc_fast_plant', 'leo_mpc', fast), ('leo_lqr_fast_plant', 'leo_lqr', fast)]
-    print(f'lockstep, {args.steps} steps per run (steps/s; DDS: stepping only)')
-    head = f"{'scenario':<22}{'in-process':>12}{'DDS events':>12}{'DDS single':>12}{'DDS+bag':>12}"
+    print(f'lockstep, {args.steps} steps per run (steps/s; DDS: stepping only; '
+          f'median (min-max) of {args.repeat} runs)')
+    head = f"{'scenario':<20}{'in-process':>12}{'DDS events':>20}{'DDS single':>20}{'DDS+bag':>20}"
     print(head + '\n' + '-' * len(head))
     for label, name, ov in rows:
         cells = [in_process_steps_per_s(name, ov, args.steps),
-                 graph_steps_per_s(name, ov, args.steps, 'events'),
-                 graph_steps_per_s(name, ov, args.steps, 'single'),
-                 None if args.no_recorder else graph_steps_per_s(name, ov, args.steps, 'events', bag=True)]
-        print(f'{label:<22}' + ''.join(f'{c:>12.0f}' if c else f"{'n/a':>12}" for c in cells), flush=True)
+                 repeated(lambda: graph_steps_per_s(name, ov, args.steps, 'events'), args.repeat),
+                 repeated(lambda: graph_steps_per_s(name, ov, args.steps, 'single'), args.repeat),
+                 None if args.no_recorder else repeated(
+                     lambda: graph_steps_per_s(name, ov, args.steps, 'events', bag=True), args.repeat)]
+        print(f'{label:<20}{cells[0]:>12.0f}' + ''.join(f'{fmt_runs(c):>20}' for c in cells[1:]), flush=True)
 
     print('\nreal time, leo_lqr at 0.1 s control step (step period of the plant timer)')
     head = f"{'rate':>6}{'nominal ms':>12}{'mean ms':>10}{'std ms':>9}{'p99 |dev| ms':>14}{'max |dev| ms':>14}{'coast':>7}"
@@ -146,6 +162,9 @@ def main(argv=None) -> int:
         print(f"{rate:>6g}{j['nominal_ms']:>12.2f}{j['mean_ms']:>10.3f}{j['std_ms']:>9.3f}"
               f"{j['p99_dev_ms']:>14.3f}{j['max_dev_ms']:>14.3f}{j['coast_steps']:>7d}", flush=True)
 
+    if args.trace:
+        print()
+        print_trace(args.steps)
     if args.profile:
         with tempfile.TemporaryDirectory() as tmp:
             graph_steps_per_s('leo_lqr', fast, args.steps, 'events', profile_dir=tmp)
