@@ -48,8 +48,8 @@ controller:
       # Convergence checked every 10 iterations (OSQP's default: 25): most steps
       # converge within 10 and polishing then lands on the same active set. Measured:
       # 30 instead of 38 us per solve; the paper's Np 10 case keeps its settling time
-      # and delta-v (1e-5 relative); Np 80, which leans on the soft fallback, moves
-      # from 2,940 s / 14.0 m/s to 2,880 s / 14.6 m/s.
+      # and delta-v (1e-5 relative). Np 80, which leans on the soft fallback for
+      # many steps, is sensitive to any change of solver path (60 s and ~5 % of delta-v).
       check_termination: 10
   lqr:
     feedforward: false        # the paper's LQR has no disturbance feed-forward
