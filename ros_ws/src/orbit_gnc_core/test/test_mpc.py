@@ -93,3 +93,20 @@ def test_invalid_parameters_are_refused_with_one_line(kw, text):
     with pytest.raises(ParameterError, match=text) as err:
         _mpc(**kw)
     assert '\n' not in str(err.value)
+
+
+def test_consecutive_soft_steps_are_warm_started():
+    """A run of infeasible steps: the soft QP starts from the shifted plan and slacks, and
+    needs fewer iterations than a cold controller on the same states (deterministic)."""
+    warm, x = _mpc(), np.array([-500.0, 0, 0, -2.0, 0, 0])
+    warm_its = cold_its = 0
+    for k in range(6):
+        out = warm.command(60.0 * k, x)
+        assert out.status == 'soft_constraints' and warm._soft_slack is not None
+        if k:
+            warm_its += out.info['iterations']
+            cold_its += _mpc().command(60.0 * k, x).info['iterations']
+        x = MODEL.A @ x + MODEL.B @ out.u_hill_N
+    assert warm_its < cold_its
+    ok = warm.command(0.0, np.array([1000.0, 0, 0, 0, 0, 0]))
+    assert ok.status == 'ok' and warm._soft_slack is None   # the next soft step starts its slacks at 0
