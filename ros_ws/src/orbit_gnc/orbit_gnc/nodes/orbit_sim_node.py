@@ -240,13 +240,15 @@ class OrbitSimNode(Node):
         """
         t_ns = seconds_to_ns(self.plant.t_s)
         readers = self.readers
-        if essential_only or readers[self.pub_ref]:
-            self.pub_ref.publish(self.enc_ref.pv(t_ns, *self.plant.reference_eci()))
+        # The relative state first: every position controller waits for it. The
+        # others a controller may pair with it (by stamp) follow at once.
         x = self.x_log[-1]
         state = self.enc_rel.pv(t_ns, x[:3], x[3:])
         self.trace.mark('state_publish')
         self.pub_rel.publish(state)
         self.trace.mark('state_sent')
+        if essential_only or readers[self.pub_ref]:
+            self.pub_ref.publish(self.enc_ref.pv(t_ns, *self.plant.reference_eci()))
         if essential_only or readers[self.pub_att]:
             if self.geo:
                 q, w = self.plant.quaternion_xyzw(), self.plant.omega_body_rad_s()
