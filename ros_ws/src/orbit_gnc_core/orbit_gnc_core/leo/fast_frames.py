@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fast_propagator import _accel
+from .fast_propagator import _accel, _hill_axes
 
 
 @njit(cache=True)
@@ -26,9 +26,7 @@ def _hill_axes_and_rate(rx, ry, rz, vx, vy, vz, ax, ay, az):
     r = math.sqrt(rx * rx + ry * ry + rz * rz)
     hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
     hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-    xh = (rx / r, ry / r, rz / r)
-    zh = (hx / hn, hy / hn, hz / hn)
-    yh = (zh[1] * xh[2] - zh[2] * xh[1], zh[2] * xh[0] - zh[0] * xh[2], zh[0] * xh[1] - zh[1] * xh[0])
+    xh, yh, zh = _hill_axes(rx, ry, rz, vx, vy, vz)
     in_plane = hn / (r * r)
     out_of_plane = r * (ax * zh[0] + ay * zh[1] + az * zh[2]) / hn
     om = (zh[0] * in_plane + xh[0] * out_of_plane, zh[1] * in_plane + xh[1] * out_of_plane,

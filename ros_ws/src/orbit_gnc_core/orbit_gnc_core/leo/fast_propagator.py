@@ -47,20 +47,33 @@ def _accel(r0, r1, r2, v0, v1, v2, mu, re, j2, omega_e, ballistic, table, corota
 
 
 @njit(cache=True)
-def _rhs(y, out, a_hill, params, table, corotating):
-    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
-                                                        params[3], params[4], params[5], params[6])
-    # Hill axes of the reference (rows 6..11): thrust held constant in them.
-    rx, ry, rz, vx, vy, vz = y[6], y[7], y[8], y[9], y[10], y[11]
+def _hill_axes(rx, ry, rz, vx, vy, vz):
+    """Hill axes (x radial, y along-track, z orbit normal) of the state r, v, in ECI, as 3-tuples."""
     rn = math.sqrt(rx * rx + ry * ry + rz * rz)
     hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
     hn = math.sqrt(hx * hx + hy * hy + hz * hz)
     xh = (rx / rn, ry / rn, rz / rn)
     zh = (hx / hn, hy / hn, hz / hn)
     yh = (zh[1] * xh[2] - zh[2] * xh[1], zh[2] * xh[0] - zh[0] * xh[2], zh[0] * xh[1] - zh[1] * xh[0])
-    t0 = a_hill[0] * xh[0] + a_hill[1] * yh[0] + a_hill[2] * zh[0]
-    t1 = a_hill[0] * xh[1] + a_hill[1] * yh[1] + a_hill[2] * zh[1]
-    t2 = a_hill[0] * xh[2] + a_hill[1] * yh[2] + a_hill[2] * zh[2]
+    return xh, yh, zh
+
+
+@njit(cache=True)
+def _hill_to_eci(a_hill, rx, ry, rz, vx, vy, vz):
+    """A vector given in the Hill axes of (r, v), in ECI axes (3-tuple)."""
+    xh, yh, zh = _hill_axes(rx, ry, rz, vx, vy, vz)
+    return (a_hill[0] * xh[0] + a_hill[1] * yh[0] + a_hill[2] * zh[0],
+            a_hill[0] * xh[1] + a_hill[1] * yh[1] + a_hill[2] * zh[1],
+            a_hill[0] * xh[2] + a_hill[1] * yh[2] + a_hill[2] * zh[2])
+
+
+@njit(cache=True)
+def _rhs(y, out, a_hill, params, table, corotating):
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
+                                                        params[3], params[4], params[5], params[6])
+    # Hill axes of the reference (rows 6..11): thrust held constant in them.
+    rx, ry, rz, vx, vy, vz = y[6], y[7], y[8], y[9], y[10], y[11]
+    t0, t1, t2 = _hill_to_eci(a_hill, rx, ry, rz, vx, vy, vz)
     c = _accel(y[0], y[1], y[2], y[3], y[4], y[5], mu, re, j2, omega_e, ballistic, table,
                corotating, 1.0, 1.0)
     f = _accel(rx, ry, rz, vx, vy, vz, mu, re, j2, omega_e, ballistic, table, corotating,
@@ -188,17 +201,7 @@ def rk4_chaser(y0, stages, y_ref_final, a_hill_m_s2, duration_s, params, table, 
                 for j in range(6):
                     tmp[j] = y[j] + c * k[s - 1, j]
             r = stages[i, s]
-            rx, ry, rz, vx, vy, vz = r[0], r[1], r[2], r[3], r[4], r[5]
-            rn = math.sqrt(rx * rx + ry * ry + rz * rz)
-            hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
-            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-            xh = (rx / rn, ry / rn, rz / rn)
-            zh = (hx / hn, hy / hn, hz / hn)
-            yh = (zh[1] * xh[2] - zh[2] * xh[1], zh[2] * xh[0] - zh[0] * xh[2],
-                  zh[0] * xh[1] - zh[1] * xh[0])
-            t0 = a_hill_m_s2[0] * xh[0] + a_hill_m_s2[1] * yh[0] + a_hill_m_s2[2] * zh[0]
-            t1 = a_hill_m_s2[0] * xh[1] + a_hill_m_s2[1] * yh[1] + a_hill_m_s2[2] * zh[1]
-            t2 = a_hill_m_s2[0] * xh[2] + a_hill_m_s2[1] * yh[2] + a_hill_m_s2[2] * zh[2]
+            t0, t1, t2 = _hill_to_eci(a_hill_m_s2, r[0], r[1], r[2], r[3], r[4], r[5])
             c_acc = _accel(tmp[0], tmp[1], tmp[2], tmp[3], tmp[4], tmp[5], mu, re, j2, omega_e,
                            ballistic, table, corotating, 1.0, 1.0)
             k[s, 0], k[s, 1], k[s, 2] = tmp[3], tmp[4], tmp[5]
