@@ -110,6 +110,13 @@ def print_trace(steps: int) -> None:
         print()
 
 
+def _bare_round_trips() -> float | None:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_wire import ping_pong
+
+    return ping_pong(raw=True, n=3000)
+
+
 def repeated(run, n: int) -> list[float]:
     """``n`` results of ``run()`` (failed runs left out)."""
     return [r for r in (run() for _ in range(n)) if r]
@@ -136,6 +143,10 @@ def main(argv=None) -> int:
         print_trace(args.steps)
         return 0
 
+    floor = repeated(lambda: _bare_round_trips(), args.repeat)
+    if floor:
+        print(f'bare DDS round trip (bench_wire.py, raw CDR, no computation): {fmt_runs(floor)} /s, '
+              f'{1e6 / np.median(floor):.0f} us: the ceiling for lockstep steps/s on this machine now\n')
     fast = {'simulation': {'plant_step_s': 60.0}}
     rows = [('leo_mpc', 'leo_mpc', {}), ('leo_lqr', 'leo_lqr', {}),
             ('leo_mpc_fast_plant', 'leo_mpc', fast), ('leo_lqr_fast_plant', 'leo_lqr', fast)]
