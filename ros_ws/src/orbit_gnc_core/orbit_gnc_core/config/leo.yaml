@@ -44,12 +44,14 @@ controller:
       eps_abs: 1.0e-6
       eps_rel: 1.0e-6
       max_iter: 10000
-      polishing: true
+      # No polishing (OSQP's default). On this normalised QP it buys little accuracy:
+      # the first move's distance to the eps 1e-10 solution (bench/bench_leo.py) is
+      # 2.5e-7 vs 1.6e-7 N median at Np 10, 3.6e-6 N both ways at Np 20, 1.1e-4 vs
+      # 5.9e-5 N at Np 80 (limit 0.2 N), while it costs a third of each solve
+      # (Np 10: 18 vs 27 us a step). The paper case keeps its 3,420 s and 16.0 m/s.
+      polishing: false
       # Convergence checked every 10 iterations (OSQP's default: 25): most steps
-      # converge within 10 and polishing then lands on the same active set. Measured:
-      # 30 instead of 38 us per solve; the paper's Np 10 case keeps its settling time
-      # and delta-v (1e-5 relative). Np 80, which leans on the soft fallback for
-      # many steps, is sensitive to any change of solver path (60 s and ~5 % of delta-v).
+      # converge within 10 (38 vs 30 us a solve, with polishing, when measured).
       check_termination: 10
   lqr:
     feedforward: false        # the paper's LQR has no disturbance feed-forward
