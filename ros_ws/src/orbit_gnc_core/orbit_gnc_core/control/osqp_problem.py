@@ -59,18 +59,15 @@ class OsqpProblem:
             self._prob.warm_start(x=x)
 
     def solve_raw(self) -> tuple:
-        """(status, x, y, iterations, run_time_s): :meth:`solve` without the result object."""
-        if self._raw is None:
-            r = self.solve()
-            return r.status, r.x, r.y, r.iterations, r.run_time_s
-        self._raw.solve()
-        info, sol = self._raw.info, self._raw.solution
-        return info.status, sol.x, sol.y, info.iter, info.run_time
-
-    def solve(self) -> QpResult:
+        """(status, x, y, iterations, run_time_s), without building a result object (hot path)."""
         if self._raw is None:
             res = self._prob.solve(raise_error=False)
-            return QpResult(res.info.status, res.x, res.y, int(res.info.iter), float(res.info.run_time))
-        self._raw.solve()
-        info, sol = self._raw.info, self._raw.solution
-        return QpResult(info.status, sol.x, sol.y, int(info.iter), float(info.run_time))
+            info, x, y = res.info, res.x, res.y
+        else:
+            self._raw.solve()
+            info, sol = self._raw.info, self._raw.solution
+            x, y = sol.x, sol.y
+        return info.status, x, y, int(info.iter), float(info.run_time)
+
+    def solve(self) -> QpResult:
+        return QpResult(*self.solve_raw())
