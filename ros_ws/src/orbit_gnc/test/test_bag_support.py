@@ -136,17 +136,14 @@ def replay_states_through_controller(bag: Path, out: Path, domain_id: int, rate:
 
 
 def replay_until_complete(bag: Path, tmp: Path, stamps, domain_id: int, rate: float | None) -> dict:
-    """Up to two fresh attempts at :func:`replay_states_through_controller`.
+    """One :func:`replay_states_through_controller` into ``tmp / 'replayed'`` (``stamps`` unused).
 
-    A second attempt covers a recorder whose DDS match with the controller
-    completed late (seen on a loaded 2-core machine: a few commands never
-    reached the recorder). Callers assert completeness and equality either way.
+    No retry: it hid states lost in the controller's keep-last queue while it
+    stalled (issue 9). The player now publishes keep-all, the state queues are
+    reliable, and a state a controller never answers is counted
+    (``states_skipped``); callers assert completeness and equality.
     """
-    for attempt in range(2):
-        got = replay_states_through_controller(bag, tmp / f'replayed_{attempt}', domain_id, rate)
-        if set(stamps) <= set(got):
-            break
-    return got
+    return replay_states_through_controller(bag, tmp / 'replayed', domain_id, rate)
 
 
 def make_messages(k: int, dt_s: float):

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
-from orbit_gnc.bag.bag_files import mcap_files
+from orbit_gnc.bag.bag_files import resolve_files
 from orbit_gnc.bag.errors import BagError
 from orbit_gnc.bag.mcap_file_reader import (
     ChannelInfo, FileSummary, iter_messages, read_summary, scan_file,
@@ -55,11 +55,15 @@ class Bag:
         One per storage file, in split order.
     partial : bool
         True when at least one file was scanned (no valid summary).
+    warnings : list of str
+        One-line notes for the user (e.g. an unusable metadata.yaml that was
+        bypassed); the command line prints them on stderr.
     """
 
     path: Path
     files: list[FileSummary] = field(default_factory=list)
     partial: bool = False
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def topics(self) -> dict[str, TopicSummary]:
@@ -131,10 +135,12 @@ def open_bag(path: str | Path, allow_partial: bool = False) -> Bag:
     ------
     BagError
         Missing, empty, non-MCAP, wrong-profile, truncated (unless
-        ``allow_partial``) or corrupt input.
+        ``allow_partial``) or corrupt input (any CRC mismatch: summary, data
+        section, or a chunk when :meth:`Bag.messages` reaches it).
     """
-    bag = Bag(Path(path))
-    for fpath in mcap_files(path):
+    files, warnings = resolve_files(path)
+    bag = Bag(Path(path), warnings=warnings)
+    for fpath in files:
         try:
             bag.files.append(read_summary(fpath))
         except BagError as exc:

@@ -86,8 +86,10 @@ class BagWriter:
         stats = FileStats(path=f'{self.name}_{len(self.files)}.mcap')
         self.files.append(stats)
         self._stream = DirectStream(str(self.folder / stats.path))
+        # Data-section CRC on: it also covers what chunk CRCs do not (the
+        # scenario metadata record, message indexes, chunk headers).
         self._writer = Writer(self._stream, chunk_size=self.chunk_size,
-                              compression=self.compression)
+                              compression=self.compression, enable_data_crcs=True)
         self._writer.start(profile='ros2', library=LIBRARY)
         self._schema_ids = {}
         self._channel_ids = []

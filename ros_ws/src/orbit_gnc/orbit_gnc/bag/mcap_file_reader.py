@@ -4,6 +4,13 @@ Two paths: :func:`read_summary` uses the summary section (fast, needs a
 cleanly closed file); :func:`scan_records` streams every record from the
 start and stops quietly at a truncated tail, so a file whose recorder was
 killed is readable up to its last complete chunk.
+
+CRCs are checked on every read: :func:`read_summary` checks the summary CRC
+and the data-section CRC (one ``zlib.crc32`` pass over the file, see
+:mod:`orbit_gnc.bag.integrity`), :func:`iter_messages` and the scans check
+each chunk's CRC as they decompress it. A mismatch is a one-line
+:class:`BagError` naming the file and the chunk (index, byte offset,
+log-time range), never silently changed data.
 """
 from __future__ import annotations
 
@@ -13,13 +20,30 @@ from pathlib import Path
 from typing import Iterator
 
 from mcap.exceptions import McapError
-from mcap.reader import SeekingReader
+from mcap.reader import NonSeekingReader, SeekingReader
 from mcap.records import Channel, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 
 from orbit_gnc.bag.errors import BagError
+from orbit_gnc.bag.integrity import MAGIC, FileWalk, check_file_crcs
 
-MAGIC = b'\x89MCAP0\r\n'
+HINT = "run 'orbit-gnc bag verify' for every damaged chunk, 'orbit-gnc bag recover' to salvage"
+
+
+def corrupt_error(path: Path, lines: list[str]) -> BagError:
+    """One-line :class:`BagError` for a damaged file: the first damage, and how many more."""
+    more = f' (+{len(lines) - 1} more)' if len(lines) > 1 else ''
+    return BagError(f'{path}: corrupt MCAP: {lines[0]}{more} - {HINT}')
+
+
+def locate_damage(path: Path) -> list[str]:
+    """Walk ``path`` checking every chunk; one line per damaged chunk / CRC problem."""
+    walk = FileWalk(path)
+    for _rec in walk.records():
+        pass
+    lines = walk.damage()
+    if walk.torn:
+        lines.append(f'file ends early at byte {walk.tail_offset} ({walk.tail})')
+    return lines
 
 
 @dataclass
@@ -111,8 +135,16 @@ def read_summary(path: str | Path) -> FileSummary:
         raise BagError(f'{path}: truncated MCAP (no footer; recorder killed?) - '
                        "run 'orbit-gnc bag recover'")
     try:
+        problems = check_file_crcs(path)
+    except OSError as exc:
+        raise BagError(f'{path}: cannot read ({exc.strerror})') from None
+    if problems:
+        # Name the damaged chunk(s) if the walk finds them; else the CRC line itself.
+        located = [line for line in locate_damage(path) if 'data section CRC' not in line]
+        raise corrupt_error(path, located or problems)
+    try:
         with path.open('rb') as f:
-            reader = SeekingReader(f, validate_crcs=False)
+            reader = SeekingReader(f, validate_crcs=True)
             header = reader.get_header()
             _check_profile(path, header)
             summary = reader.get_summary()
@@ -138,28 +170,26 @@ def read_summary(path: str | Path) -> FileSummary:
 
 
 def scan_records(path: str | Path) -> Iterator[object]:
-    """Yield records from the start of ``path`` (chunks expanded), stopping at a bad tail.
+    """Yield records from the start of ``path`` (chunks expanded, CRC-checked).
 
-    The last yielded item is never a partial record: a truncated or corrupt
-    record ends the iteration silently. Profile and magic are checked first.
+    Stops quietly at a torn tail (killed writer): the last yielded item is
+    never a partial record. Profile and magic are checked first.
+
+    Raises
+    ------
+    BagError
+        A damaged chunk or record (CRC mismatch, undecodable), named by
+        index, byte offset and log-time range; raised when the walk is over.
     """
     path = Path(path)
     check_start(path)
-    with path.open('rb') as f:
-        reader = StreamReader(f, skip_magic=False, emit_chunks=False, validate_crcs=True)
-        records = reader.records
-        try:
-            for rec in records:
-                if isinstance(rec, Header):
-                    _check_profile(path, rec)
-                yield rec
-        except BagError:
-            raise
-        except Exception:  # noqa: BLE001
-            # A torn tail (killed writer) shows up as EndOfFile, struct.error,
-            # a CRC or decompression error...; what came before it is intact
-            # because every chunk is CRC-checked.
-            return
+    walk = FileWalk(path)
+    for rec in walk.records():
+        if isinstance(rec, Header):
+            _check_profile(path, rec)
+        yield rec
+    if walk.damage():
+        raise corrupt_error(path, walk.damage())
 
 
 def scan_file(path: str | Path, with_messages: bool = False) -> tuple[FileSummary, list]:
@@ -202,15 +232,41 @@ def scan_file(path: str | Path, with_messages: bool = False) -> tuple[FileSummar
 
 def iter_messages(path: str | Path, topics: set[str] | None = None
                   ) -> Iterator[tuple[ChannelInfo, Message]]:
-    """Yield (channel, message) of a complete file in log-time order."""
+    """Yield (channel, message) of a complete file in log-time order, chunk CRCs checked.
+
+    Raises
+    ------
+    BagError
+        On a damaged chunk (named by index, byte offset, log-time range).
+    """
     path = Path(path)
     try:
         with path.open('rb') as f:
-            reader = SeekingReader(f, validate_crcs=False)
+            reader = SeekingReader(f, validate_crcs=True)
             summary = reader.get_summary()
+            if summary is None:
+                raise BagError(f"{path}: MCAP has no summary section - run 'orbit-gnc bag "
+                               "recover'")
             chans = {cid: _channel(ch, summary.schemas) for cid, ch in summary.channels.items()}
-            for _schema, channel, message in reader.iter_messages(
-                    topics=list(topics) if topics else None, log_time_order=True):
+            if summary.chunk_indexes:
+                it = reader.iter_messages(topics=list(topics) if topics else None,
+                                          log_time_order=True)
+            else:
+                # mcap 1.6 falls back to an unvalidated linear read here; do it validated.
+                f.seek(0)
+                it = NonSeekingReader(f, validate_crcs=True).iter_messages(
+                    topics=list(topics) if topics else None, log_time_order=True)
+            for _schema, channel, message in it:
                 yield chans[channel.id], message
-    except (McapError, struct.error, ValueError, KeyError, EOFError) as exc:
+    except BagError:
+        raise
+    except (McapError, struct.error, ValueError, KeyError, EOFError, OSError) as exc:
+        lines = locate_damage(path)
+        if lines:
+            raise corrupt_error(path, lines) from None
+        raise BagError(f'{path}: corrupt MCAP ({type(exc).__name__}: {exc})') from None
+    except Exception as exc:  # noqa: BLE001 - zstd/lz4 errors on damaged compressed bytes
+        lines = locate_damage(path)
+        if lines:
+            raise corrupt_error(path, lines) from None
         raise BagError(f'{path}: corrupt MCAP ({type(exc).__name__}: {exc})') from None

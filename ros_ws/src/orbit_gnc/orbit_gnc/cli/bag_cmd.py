@@ -1,7 +1,9 @@
-"""``orbit-gnc bag``: info, play, recover, metrics, plot, export, compare.
+"""``orbit-gnc bag``: info, play, recover, verify, metrics, plot, export, compare.
 
 Every subcommand turns bad input (missing, empty, truncated, non-MCAP,
-wrong profile) into one line on stderr and exit code 1, never a traceback.
+wrong profile, a CRC mismatch anywhere in a file) into one line on stderr
+and exit code 1, never a traceback. An unusable metadata.yaml is bypassed
+(the MCAP files are read directly) with one warning line on stderr.
 """
 from __future__ import annotations
 
@@ -12,7 +14,10 @@ import sys
 
 def _open(path: str, allow_partial: bool = False):
     from orbit_gnc.bag.bag_reader import open_bag
-    return open_bag(path, allow_partial=allow_partial)
+    bag = open_bag(path, allow_partial=allow_partial)
+    for line in bag.warnings:
+        print(f'warning: {line}', file=sys.stderr)
+    return bag
 
 
 def _info(args) -> int:
@@ -22,22 +27,51 @@ def _info(args) -> int:
 
 
 def _play(args) -> int:
+    """Exit 0: all delivered (and answered); 3: a message undelivered or a step unanswered;
+    4: ``--tolerance`` exceeded by a replayed answer."""
     from orbit_gnc.bag.player import PlayOptions, play
     opts = PlayOptions(rate=args.rate, topics=args.topics or None, loop=args.loop,
                        clock=args.clock is not None,
                        clock_hz=args.clock if args.clock is not None else 100.0,
-                       wait_s=args.wait)
-    sent = play(_open(args.bag), opts)
-    print(f'published {sent} messages', file=sys.stderr)
+                       wait_s=args.wait, lockstep=args.lockstep, step_timeout_s=args.step_timeout,
+                       compare=args.compare or args.tolerance is not None,
+                       answer_topics=args.answer_topics or None)
+    rep = play(_open(args.bag), opts)
+    if args.json:
+        print(json.dumps(rep.to_dict(), indent=2, sort_keys=True))
+    else:
+        print('\n'.join(rep.lines()))
+    print(f'published {rep.published} messages', file=sys.stderr)
+    if not rep.complete:
+        return 3
+    if args.tolerance is not None and any(c['max_abs_diff'] > args.tolerance
+                                          for c in rep.compare.values()):
+        return 4
     return 0
 
 
 def _recover(args) -> int:
     from orbit_gnc.bag.recovery import recover_bag
     rep = recover_bag(args.bag)
+    for line in rep.notes:
+        print(f'warning: {line}', file=sys.stderr)
     print(f'recovered {args.bag}: {rep.message_count} messages; rebuilt '
           f'{rep.rebuilt or "none"}, intact {rep.intact or "none"}')
+    for line in rep.dropped:
+        print(f'dropped {line}')
     return 0
+
+
+def _verify(args) -> int:
+    from pathlib import Path
+
+    from orbit_gnc.bag.verify import verify_bag
+    if not Path(args.bag).exists():
+        print(f'orbit-gnc bag verify: error: {args.bag}: no such file or folder', file=sys.stderr)
+        return 2
+    rep = verify_bag(args.bag)
+    print(rep.format())
+    return rep.exit_code
 
 
 def _metrics(args) -> int:
@@ -94,6 +128,8 @@ def _guarded(func):
         except BagError as exc:
             print(f'orbit-gnc bag {args.bag_command}: error: {exc}', file=sys.stderr)
             return 1
+        except BrokenPipeError:
+            raise   # cli.main: a closed pipe (``| head``) is a quiet exit, not an error
         except KeyboardInterrupt:
             return 130
         except Exception as exc:  # noqa: BLE001 - last resort: still one line
@@ -107,7 +143,8 @@ def _guarded(func):
 def register(subparsers) -> None:
     """Add ``bag`` and its subcommands to the umbrella parser."""
     p = subparsers.add_parser(
-        'bag', help='record-side tools: info, metrics, plot, export, compare, play, recover',
+        'bag', help='record-side tools: info, metrics, plot, export, compare, play, recover, '
+                    'verify',
         description='Inspect, replay, repair and analyse rosbag2 MCAP bags '
                     '(recorded by mcap_recorder_node).')
     sub = p.add_subparsers(dest='bag_command', metavar='SUBCOMMAND')
@@ -121,18 +158,56 @@ def register(subparsers) -> None:
     sp.add_argument('bag', help='bag folder or .mcap file')
     sp.add_argument('--no-sizes', action='store_true', help='skip per-topic sizes (faster)')
 
-    sp = add('play', _play, 'replay with the recorded QoS and timing')
+    sp = add('play', _play, 'replay with the recorded QoS and timing, or in lockstep with live '
+             'controllers')
+    sp.epilog = ('Reliable topics are published keep-all: a sample waits for every reliable '
+                 'reader\'s acknowledgement, nothing is overwritten. The summary counts published, '
+                 'undelivered (a publish that failed for --step-timeout s) and unmatched (no '
+                 'subscriber) messages, and with --lockstep/--compare the steps answered. '
+                 'Exit code: 0 all delivered (and answered), 3 something undelivered or '
+                 'unanswered, 4 --tolerance exceeded, 1 bad input.')
     sp.add_argument('bag')
-    sp.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
-    sp.add_argument('--topics', nargs='+', help='only these topics')
-    sp.add_argument('--loop', action='store_true', help='repeat until Ctrl-C')
+    sp.add_argument('--rate', type=float, default=1.0,
+                    help='speed factor, timed mode only (default 1)')
+    sp.add_argument('--topics', nargs='+',
+                    help='only these topics (default: all; with --lockstep/--compare all but the '
+                         'answer topics)')
+    sp.add_argument('--loop', action='store_true', help='repeat until Ctrl-C (timed mode only)')
     sp.add_argument('--clock', type=float, nargs='?', const=100.0, default=None, metavar='HZ',
-                    help='publish /clock with the bag time (default 100 Hz)')
+                    help='publish /clock: timed mode, the bag log time at HZ (default 100 Hz); '
+                         '--lockstep, once per step carrying the step\'s header stamp (sim time; '
+                         'HZ unused). The recorded /clock is then not replayed')
     sp.add_argument('--wait', type=float, default=10.0, metavar='S',
-                    help='longest wait for subscribers before the first message [s]')
+                    help='longest wait for subscribers (and answer publishers) before the first '
+                         'message; with --lockstep/--compare also how long step 0 is resent '
+                         'until answered [s] (default 10)')
+    sp.add_argument('--lockstep', action='store_true',
+                    help='one step at a time: publish all per-step topics of one header stamp '
+                         '(Odometry, *Stamped, /clock), then wait for the answer topics stamped '
+                         'the same before the next step')
+    sp.add_argument('--step-timeout', type=float, default=5.0, metavar='S',
+                    help='--lockstep: wall-clock wait for one step\'s answers before it counts as '
+                         'unanswered [s]; timed mode: how long a failed publish is retried and '
+                         'the final wait for acknowledgements/answers [s] (default 5)')
+    sp.add_argument('--answer-topics', nargs='+', metavar='TOPIC',
+                    help='topics that answer a step (default: /orbit/thrust_cmd and '
+                         '/orbit/torque_cmd if the bag has them and a live node publishes them)')
+    sp.add_argument('--compare', action='store_true',
+                    help='collect the answers (also in timed mode) and compare each with the '
+                         'recorded message of the same topic and stamp: prints the largest '
+                         'absolute difference [N for thrust, N m for torque]')
+    sp.add_argument('--tolerance', type=float, default=None, metavar='X',
+                    help='with --compare: exit 4 if an answer differs from the recorded one by '
+                         'more than X [N or N m] (0 = bit for bit)')
+    sp.add_argument('--json', action='store_true', help='print the summary as JSON on stdout')
 
     sp = add('recover', _recover, 'rebuild summary and metadata.yaml of a killed recording')
     sp.add_argument('bag')
+
+    sp = add('verify', _verify,
+             'check every CRC and every per-step topic against the plant step count; '
+             'exit 0 complete, 3 gaps, 1 corrupt, 2 bad argument')
+    sp.add_argument('bag', help='bag folder or .mcap file')
 
     sp = add('metrics', _metrics, 'LEO metrics (as experiment leo) from the recorded topics')
     sp.add_argument('bag')

@@ -29,16 +29,47 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def check_inputs(args) -> dict:
+    """Every argument, the scenario and the --out folder, before any work; returns the scenario.
+
+    Raises ``orbit_gnc.graph.preflight.InputError`` (one line). The --out folder is created.
+    """
+    from orbit_gnc.graph.preflight import InputError, check_int, check_output_dir, check_positive
+
+    check_int('--cases', args.cases, 1)
+    check_int('--seed', args.seed, 0)
+    check_int('--case-seed', args.case_seed, 0)
+    check_int('--workers', args.workers, 1)
+    check_positive('--duration', args.duration)
+    from orbit_gnc_core.geo.scenario import load_geo_scenario
+
+    try:
+        sc = load_geo_scenario(args.scenario)
+    except (ValueError, FileNotFoundError) as exc:
+        raise InputError(str(exc)) from None
+    dt = sc['campaign']['dt_s']
+    if args.duration is not None and args.duration < dt:
+        raise InputError(f'--duration={args.duration:g} is invalid: allowed >= one step (campaign.dt_s={dt:g} s)')
+    check_output_dir('--out', args.out, keep=True)
+    return sc
+
+
 def run(args) -> int:
+    import sys
+
+    from orbit_gnc.graph.preflight import InputError
+
+    try:
+        sc = check_inputs(args)
+    except InputError as exc:
+        print(f'orbit-gnc campaign: {exc}', file=sys.stderr)
+        return 2
     import numpy as np
     from orbit_gnc_core.geo import kernel as K
-    from orbit_gnc_core.geo.scenario import load_geo_scenario
     from orbit_gnc_core.pso.backends import Evaluator
     from orbit_gnc_core.pso.campaign import CampaignProblem, run_campaign, run_case
 
-    sc = load_geo_scenario(args.scenario)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     if args.case_seed is not None:
         row = run_case(sc, args.case_seed, args.gain_unit, args.duration)
         res = {n: (None if not np.isfinite(v) else float(v)) for n, v in zip(K.METRIC_NAMES, row)}

@@ -29,10 +29,12 @@ def register(subparsers) -> None:
 
 
 def _check(args) -> str | None:
-    if args.duration is not None and not args.duration > 0:
-        return f'--duration={args.duration} is invalid: must be > 0'
-    if args.rate is not None and not args.rate > 0:
-        return f'--rate={args.rate} is invalid: must be > 0'
+    import math
+
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        return f'--duration={args.duration} is invalid: allowed a finite number > 0'
+    if args.rate is not None and not (math.isfinite(args.rate) and args.rate > 0):
+        return f'--rate={args.rate} is invalid: allowed a finite number > 0'
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         return f'--domain-id={args.domain_id} is invalid: allowed [0, 232]'
     return None
@@ -49,6 +51,12 @@ def run(args: argparse.Namespace) -> int:
         return 2
     opts = RunOptions(args.scenario, args.duration, args.rate, args.bag, args.domain_id,
                       args.controller, run_dir=args.run_dir, params_file=args.params_file)
+    from orbit_gnc.graph.preflight import InputError, preflight
+    try:
+        preflight(opts)  # every input checked before any process starts
+    except InputError as exc:
+        print(f'orbit-gnc launch: {exc}', file=sys.stderr)
+        return 2
     try:
         res = run_graph(opts, on_started=lambda g: print(
             f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']} "

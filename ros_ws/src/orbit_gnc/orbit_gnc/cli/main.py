@@ -9,7 +9,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+
+# Exit status after the reader of stdout went away (``orbit-gnc ... | head``):
+# 128 + SIGPIPE, what a shell reports for a command killed by SIGPIPE.
+EXIT_BROKEN_PIPE = 141
 
 # (subcommand, module under orbit_gnc.cli, one-line help)
 SUBCOMMANDS = [
@@ -18,7 +23,8 @@ SUBCOMMANDS = [
     ('topic', 'topic_cmd', 'inspect topics: list, echo, hz, info'),
     ('node', 'node_cmd', 'inspect nodes: list'),
     ('param', 'param_cmd', 'inspect and set node parameters: list, get, set'),
-    ('bag', 'bag_cmd', 'record-side tools: info, metrics, plot, export, compare, play, recover'),
+    ('bag', 'bag_cmd', 'record-side tools: info, metrics, plot, export, compare, play, recover, '
+                       'verify'),
     ('tune', 'tune_cmd', 'tune controller gains by particle swarm optimisation'),
     ('campaign', 'campaign_cmd', 'Monte Carlo campaign over dispersed cases'),
 ]
@@ -45,8 +51,7 @@ def build_parser(argv: list[str]) -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+def _run(argv: list[str]) -> int:
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, 'func', None):
@@ -56,6 +61,32 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         return 130
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one subcommand; a closed stdout pipe (``| head``) ends it quietly.
+
+    As the Python docs recommend for SIGPIPE: catch :class:`BrokenPipeError`
+    (also when flushing what is still buffered), redirect stdout to devnull
+    and exit with :data:`EXIT_BROKEN_PIPE`, with no traceback and no message.
+    """
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        code = _run(argv)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == '__main__':

@@ -33,16 +33,50 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def check_inputs(args) -> dict:
+    """Every argument, the scenario and the --out path, before any work; returns the scenario.
+
+    Raises ``orbit_gnc.graph.preflight.InputError`` (one line).
+    """
+    from orbit_gnc.graph.preflight import InputError, check_int, check_output_file, check_positive
+
+    check_int('--particles', args.particles, 2)   # the swarm needs two particles
+    check_int('--iterations', args.iterations, 1)
+    check_int('--seed', args.seed, 0)
+    check_int('--workers', args.workers, 1)
+    check_positive('--duration', args.duration)
+    check_positive('--dt', args.dt)
+    from orbit_gnc_core.geo.scenario import load_geo_scenario
+
+    try:
+        sc = load_geo_scenario(args.scenario)
+    except (ValueError, FileNotFoundError) as exc:
+        raise InputError(str(exc)) from None
+    dt = args.dt or sc['pso']['dt_s']
+    duration = args.duration or sc['pso']['duration_s']
+    if duration < dt:
+        raise InputError(f'--duration={duration:g} is invalid: allowed >= one step (--dt={dt:g} s)')
+    check_output_file('--out', args.out)
+    return sc
+
+
 def run(args) -> int:
+    import sys
+
+    from orbit_gnc.graph.preflight import InputError
+
+    try:
+        sc = check_inputs(args)
+    except InputError as exc:
+        print(f'orbit-gnc tune: {exc}', file=sys.stderr)
+        return 2
     import numpy as np
     import yaml
-    from orbit_gnc_core.geo.scenario import load_geo_scenario
     from orbit_gnc_core.pso.backends import Evaluator
     from orbit_gnc_core.pso.objective import (GAIN_NAMES, gains_to_ros_params, make_problem,
                                               paper_gains_vector)
     from orbit_gnc_core.pso.optimizer import pso_minimize
 
-    sc = load_geo_scenario(args.scenario)
     cfg = sc['pso']
     unit = args.gain_unit or cfg['gain_unit']
     prob = make_problem(sc, gain_unit=unit, duration_s=args.duration, dt_s=args.dt)

@@ -3,7 +3,9 @@
 Inputs of step k, paired by stamp: /orbit/relative_state (LVLH), /orbit/reference_eci
 (the target's ECI state: the law acts per ECI axis) and, with the lever-arm coupling,
 /orbit/attitude. Output: /orbit/thrust_cmd (frame ``lvlh``) stamped t_k. A resent
-state is answered from the cache.
+state is answered from the cache. A state never answered (older than the last
+answer, or a stamp gap of more than one ``simulation.dt_s``: a step whose inputs
+never all came) is counted as ``states_skipped`` on /diagnostics.
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
+from orbit_gnc.nodes.skips import StateSkips
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros import wire
@@ -34,6 +37,7 @@ class GeoPositionAdapter:
         self.law = self._build()
         self.dirty = False
         self.steps = self.duplicates = 0
+        self.skips = StateSkips(node.get_logger(), sc['simulation']['dt_s'])
         self.solve_ms = []
         self.note = ''
         keys = {'x', 'ref'} | ({'att'} if self.law.needs_attitude else set())
@@ -67,12 +71,18 @@ class GeoPositionAdapter:
             self.duplicates += 1
             self.pub.publish(self.enc_cmd.last)
             return
+        last = self.pairer.last_done_ns
+        if last is not None and sample.stamp_ns < last:
+            self.skips.old(sample.stamp_ns, last)
+            return
         self._offer(sample, 'x', sample.pv())
 
     def _offer(self, sample, key, value) -> None:
+        last = self.pairer.last_done_ns
         entry = self.pairer.offer(sample.stamp_ns, key, value)
         if entry is None:
             return
+        self.skips.answered(sample.stamp_ns, last)
         note = rebuild_if_dirty(self, 'law', self._build)
         if note is not None:
             self.note = note
@@ -86,10 +96,12 @@ class GeoPositionAdapter:
 
     def _diagnostics(self) -> None:
         values = {'controller': 'pd', 'steps': self.steps, 'duplicate_states': self.duplicates,
-                  'fallbacks': 0}
+                  'states_skipped': self.skips.count, 'fallbacks': 0}
         if self.solve_ms:
             ms = np.asarray(self.solve_ms[-500:])
             values.update(step_ms_median=float(np.median(ms)), step_ms_p99=float(np.percentile(ms, 99)))
         self.pub_diag.publish(diag.array(self.node.get_clock().now().to_msg(), [
-            diag.status('orbit_mpc_node: controller', diag.OK, self.note or 'nominal', values,
+            diag.status('orbit_mpc_node: controller', diag.WARN if self.skips.count else diag.OK,
+                        (f'{self.skips.count} states skipped; ' if self.skips.count else '')
+                        + (self.note or 'nominal'), values,
                         'orbit_mpc_node')]))

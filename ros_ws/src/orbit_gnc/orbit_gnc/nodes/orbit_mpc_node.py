@@ -14,6 +14,9 @@ stamped with the state's stamp, and reports the solver on /diagnostics.
 A state received twice (the plant resends when a sample may have been lost)
 is answered from a cache, so the controller's internal state (warm start,
 shifted plan) advances exactly once per step and runs stay deterministic.
+A state never answered (older than the last answer, or a stamp gap of more
+than one ``control_dt_s``) is counted as ``states_skipped`` on /diagnostics
+with a throttled warning (:mod:`orbit_gnc.nodes.skips`).
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from orbit_gnc.nodes.skips import StateSkips
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros import wire
@@ -103,6 +107,7 @@ class OrbitMpcNode(Node):
         self.steps = 0
         self.duplicates = 0
         self.malformed = 0
+        self.skips = StateSkips(self.get_logger(), self.base_sc['simulation']['control_dt_s'])
         self.rebuild_note = ''
         # Feed-forward needs the reference ephemeris: propagated on board (own, the
         # default: one message per step) or taken from /orbit/reference_eci (topic).
@@ -178,6 +183,7 @@ class OrbitMpcNode(Node):
             self.pub.publish(self.enc_cmd.last)
             return
         if self.last_stamp_ns is not None and stamp_ns < self.last_stamp_ns:
+            self.skips.old(stamp_ns, self.last_stamp_ns)
             return  # an old state: the plant has moved on
         x = sample.pv()
         if self.dist_model is None:
@@ -209,6 +215,7 @@ class OrbitMpcNode(Node):
         self.trace.mark('command_publish')
         self.pub.publish(command)
         self.trace.mark('command_sent')
+        self.skips.answered(stamp_ns, self.last_stamp_ns)
         self.solve_ms.append(dt_ms)
         self.last_stamp_ns = stamp_ns
         self.steps += 1
@@ -223,7 +230,8 @@ class OrbitMpcNode(Node):
 
     def _publish_diagnostics(self) -> None:
         values = {'controller': self.params.values['controller'], 'steps': self.steps,
-                  'duplicate_states': self.duplicates, 'malformed_states': self.malformed}
+                  'duplicate_states': self.duplicates, 'malformed_states': self.malformed,
+                  'states_skipped': self.skips.count}
         if self.solve_ms:
             ms = np.asarray(self.solve_ms)
             values.update(step_ms_median=float(np.median(ms)), step_ms_p99=float(np.percentile(ms, 99)))
@@ -235,6 +243,9 @@ class OrbitMpcNode(Node):
         values['fallbacks'] = fallbacks
         level = diag.WARN if (fallbacks and self.status_counts.get('ok', 0) == 0) else diag.OK
         message = self.rebuild_note or (f'{fallbacks} non-nominal steps' if fallbacks else 'nominal')
+        if self.skips.count:
+            level = diag.WARN
+            message = f'{self.skips.count} states skipped; {message}'
         self.pub_diag.publish(diag.array(self.get_clock().now().to_msg(), [
             diag.status('orbit_mpc_node: controller', level, message, values, 'orbit_mpc_node')]))
 

@@ -1,19 +1,20 @@
-"""Loader for the GEO scenario YAML (``config/geo_approach.yaml``), kept self-contained.
+"""Loader for the GEO scenario YAML (``config/geo_approach.yaml``).
 
-``yaml.safe_load`` of the packaged file (or a path), then up-front validation with
+:func:`orbit_gnc_core.scenario.load_scenario` of the packaged file (or a path: ``extends``,
+overrides and the schema of :mod:`orbit_gnc_core.scenario_schema`), then the GEO checks with
 one-line :class:`ParameterError` messages.  Values stay in the file's units; the
 ``*_si`` helpers convert at this edge.
 """
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from ..constants import MU_EARTH_GEO_PAPER_M3_S2
+from ..scenario import load_scenario
+from ..scenario_schema import schema_kind
 from ..validation import ParameterError, require_choice, require_positive, require_vector
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'
@@ -28,19 +29,13 @@ def load_geo_scenario(name_or_path: str | Path = 'geo_approach', overrides: dict
     path = p if p.suffix in ('.yaml', '.yml') else CONFIG_DIR / f'{name_or_path}.yaml'
     if not path.exists():
         raise ParameterError(f'scenario={str(name_or_path)!r} is invalid: no file {path}')
-    with open(path, encoding='utf-8') as fh:
-        sc = yaml.safe_load(fh)
-    if overrides:
-        sc = _merge(sc, overrides)
+    # The one loader: extends, overrides, then the schema (orbit_gnc_core.scenario_schema).
+    sc = load_scenario(name_or_path, overrides)
+    if schema_kind(sc) != 'geo':
+        raise ParameterError(f'scenario={str(name_or_path)!r} is invalid: not a GEO approach scenario '
+                             f'(needs target_orbit, chaser, initial_attitude, gains, ...; see geo_approach)')
     validate(sc)
     return sc
-
-
-def _merge(base: dict, over: dict) -> dict:
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def validate(sc: dict) -> None:
