@@ -66,6 +66,8 @@ def test_two_launches_at_once_give_unchanged_results(in_process, tmp_path):
     import sys
     from pathlib import Path
 
+    from orbit_gnc.ros.trajectory_log import load_result
+
     exe = str(Path(sys.executable).parent / 'orbit-gnc')
     procs = [subprocess.Popen([exe, 'launch', 'leo_mpc', '--duration', str(DURATION_S), '--json',
                                '--run-dir', str(tmp_path / f'l{i}')], stdout=subprocess.PIPE,
@@ -74,11 +76,11 @@ def test_two_launches_at_once_give_unchanged_results(in_process, tmp_path):
     outs = [p.communicate(timeout=300) for p in procs]
     for p, (out, err) in zip(procs, outs):
         assert p.returncode == 0, err
-    summaries = [json.loads(out[out.index('{'):]) for out, _ in outs]
+    summaries = [json.loads(out) for out, _ in outs]  # stdout is the JSON alone
     assert summaries[0]['domain_id'] != summaries[1]['domain_id']
     _, tr = in_process
     for s in summaries:
-        traj = json.loads(Path(s['trajectory']).read_text())
+        traj = load_result(s['trajectory'])
         x_final = np.asarray(traj['x_hill'][-1])
         assert np.linalg.norm(x_final - tr.x_final_hill) <= 1e-9 * np.linalg.norm(tr.x_final_hill)
     for key in ('settle_time_s', 'delta_v_m_s', 'peak_force_N', 'min_radial_m'):

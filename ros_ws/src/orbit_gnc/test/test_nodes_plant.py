@@ -13,6 +13,7 @@ from orbit_gnc.graph.testing import Observer, graph_env, private_domain, start_n
 from orbit_gnc.ros.conversions import ns_to_stamp, stamp_to_ns
 from orbit_gnc.ros.diagnostics import values_of
 from orbit_gnc.ros.qos import COMMAND_QOS
+from orbit_gnc.ros.trajectory_log import load_result
 
 STEPS = 10
 
@@ -59,18 +60,19 @@ def test_plant_rejects_bad_commands_and_saturates(domain_id, tmp_path):
     result = tmp_path / 'result.json'
     plant = start_node('orbit_sim_node', {
         'scenario': 'leo_mpc', 'duration_s': 60.0 * STEPS, 'command_timeout_s': 60.0,
-        'result_path': str(result)}, graph_env(domain_id), tmp_path / 'plant.log')
+        'result_path': str(result), 'position_source': obs.node.get_name()},
+        graph_env(domain_id), tmp_path / 'plant.log')
     try:
         assert obs.spin_until(lambda: plant.poll() is not None, 120), (tmp_path / 'plant.log').read_text()
         assert plant.returncode == 0
-        r = json.loads(result.read_text())
+        r = load_result(result)
         c = r['commands']['position']
         assert r['steps'] == STEPS and r['coast_steps'] == 0
         assert c['rejected_malformed'] >= 2 * STEPS
         assert c['rejected_nan'] >= STEPS and c['rejected_inf'] >= STEPS
         assert c['rejected_wrong_frame'] >= STEPS and c['rejected_stale'] >= STEPS - 1
         assert c['accepted'] == STEPS
-        assert all(u == [0.2, -0.2, 0.05] for u in r['u_hill_N'])
+        assert all(list(u) == [0.2, -0.2, 0.05] for u in r["u_hill_N"])
         # Reported on /diagnostics too (the plant publishes a last status at the end).
         diag = obs.spin_until(lambda: [v for m in obs.inbox['/diagnostics']
                                        if (v := values_of(m, 'orbit_sim_node: plant'))
@@ -101,7 +103,8 @@ def test_realtime_stale_command_coasts_and_warns(domain_id, tmp_path):
     result = tmp_path / 'rt.json'
     plant = start_node('orbit_sim_node', {
         'scenario': 'leo_mpc', 'mode': 'realtime', 'rate_factor': 600.0, 'duration_s': 1800.0,
-        'stale_timeout_s': 120.0, 'diagnostics_period_s': 0.2, 'result_path': str(result)},
+        'stale_timeout_s': 120.0, 'diagnostics_period_s': 0.2, 'result_path': str(result),
+        'position_source': obs.node.get_name()},
         graph_env(domain_id), tmp_path / 'plant.log')
     try:
         warn = obs.spin_until(lambda: [m for m in obs.inbox['/diagnostics'] for s in m.status
@@ -109,7 +112,7 @@ def test_realtime_stale_command_coasts_and_warns(domain_id, tmp_path):
                                        and 'lost' in s.message], 120)
         assert warn, (tmp_path / 'plant.log').read_text()
         assert obs.spin_until(lambda: plant.poll() is not None, 120)
-        r = json.loads(result.read_text())
+        r = load_result(result)
         assert r['mode'] == 'realtime' and r['steps'] == 30
         # ZOH: the 5 answers are applied, then held while fresh (<= 2 steps), then coast.
         applied = [u[0] for u in r['u_hill_N']]

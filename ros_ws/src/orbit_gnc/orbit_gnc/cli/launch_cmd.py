@@ -12,7 +12,10 @@ def register(subparsers) -> None:
                     'process, run to the scenario end (lockstep, or real time with --rate), '
                     'stop everything and print the metrics. Uses a free ROS_DOMAIN_ID and '
                     'localhost-only discovery unless ROS_DOMAIN_ID / '
-                    'ROS_AUTOMATIC_DISCOVERY_RANGE are set.')
+                    'ROS_AUTOMATIC_DISCOVERY_RANGE are set. A node that dies is reported and the run '
+                    'goes on (the plant coasts). Exit codes: 0 completed nominal, 3 completed '
+                    'degraded (a node lost, steps coasted, messages dropped, bag incomplete), '
+                    '2 bad input, 1 failed.')
     p.add_argument('scenario', help='scenario name or YAML path')
     p.add_argument('--duration', type=float, metavar='SECONDS', help='simulated duration [s]')
     p.add_argument('--rate', type=float, metavar='FACTOR',
@@ -23,8 +26,14 @@ def register(subparsers) -> None:
                    help="override the scenario's position controller")
     p.add_argument('--params-file', metavar='FILE',
                    help='ROS 2 parameter YAML for the controllers (e.g. the gains of orbit-gnc tune geo)')
-    p.add_argument('--run-dir', metavar='DIR', help='where logs and the trajectory go (default: a temp dir)')
-    p.add_argument('--json', action='store_true', help='print the metrics as JSON')
+    p.add_argument('--run-dir', metavar='DIR',
+                   help='where logs and the trajectory go, kept (default: a temp dir, removed after a '
+                        'completed run unless --keep-run-dir)')
+    p.add_argument('--keep-run-dir', action='store_true', help='keep the temp run dir (logs, trajectory)')
+    p.add_argument('--respawn', action='store_true',
+                   help='restart a controller that dies (at most 3 times each); control resumes')
+    p.add_argument('--json', action='store_true',
+                   help='print the summary as JSON on stdout (events go to stderr)')
     p.set_defaults(func=run)
 
 
@@ -43,42 +52,46 @@ def _check(args) -> str | None:
 def run(args: argparse.Namespace) -> int:
     import json
 
-    from orbit_gnc.graph.bringup import RunOptions, metrics_of, run_graph
+    from orbit_gnc.graph.bringup import RunOptions, run_graph
 
     error = _check(args)
     if error:
         print(f'orbit-gnc launch: {error}', file=sys.stderr)
         return 2
     opts = RunOptions(args.scenario, args.duration, args.rate, args.bag, args.domain_id,
-                      args.controller, run_dir=args.run_dir, params_file=args.params_file)
+                      args.controller, run_dir=args.run_dir, params_file=args.params_file,
+                      keep_run_dir=args.keep_run_dir, respawn=args.respawn)
     from orbit_gnc.graph.preflight import InputError, preflight
     try:
         preflight(opts)  # every input checked before any process starts
     except InputError as exc:
         print(f'orbit-gnc launch: {exc}', file=sys.stderr)
         return 2
+    import signal
+
+    def on_term(signum, frame):  # SIGTERM stops the run as Ctrl-C does: ordered, nodes first
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
+
+    def say(line):
+        print(line, file=sys.stderr, flush=True)
+
     try:
-        res = run_graph(opts, on_started=lambda g: print(
-            f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']} "
-            f"(logs: {g.log_dir})", flush=True))
+        res = run_graph(opts, on_event=say, on_started=lambda g: say(
+            f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']}"))
     except (FileNotFoundError, ValueError) as exc:
-        print(f'orbit-gnc launch: {exc}', file=sys.stderr)
+        say(f'orbit-gnc launch: {exc}')
         return 2
     except KeyboardInterrupt:
-        print('interrupted: all nodes stopped', file=sys.stderr)
+        say('interrupted: all nodes stopped')
         return 130
-    if res.result is None:
-        print(f'run failed (rc {res.returncode}); logs in {res.run_dir / "logs"}', file=sys.stderr)
+    if res.returncode == 2:
+        return 2
+    if res.result is None or res.returncode == 1:
+        say(f'run failed (rc {res.returncode}); logs in {res.run_dir / "logs"}')
         return res.returncode or 1
-    m = metrics_of(res.result, res.scenario)
-    r = res.result
-    summary = {'scenario': res.scenario['name'], 'mode': r['mode'], 'steps': r['steps'],
-               'final_position_error_m': float(sum(v * v for v in r.get('x_hill', r.get('x_lvlh'))[-1][:3])
-                                               ** 0.5),
-               'coast_steps': r['coast_steps'], 'controller_timeouts': r['timeouts'],
-               **m, 'domain_id': res.domain_id, 'trajectory': str(res.run_dir / 'result.json')}
-    if args.bag:
-        summary['bag'] = args.bag
+    summary = _summary(res, args.bag)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -86,4 +99,32 @@ def run(args: argparse.Namespace) -> int:
         for k, v in summary.items():
             text = f'{v:.6g}' if isinstance(v, float) else str(v)
             print(f'  {k:<{width}}  {text}')
+    if res.degraded:
+        say('run DEGRADED: ' + '; '.join(res.degraded))
     return res.returncode
+
+
+def _summary(res, bag: str | None) -> dict:
+    """The launch summary: the metrics and everything that went wrong, counted."""
+    from orbit_gnc.graph.bringup import metrics_of
+
+    r = res.result
+    m = metrics_of(r, res.scenario)
+    x = r.get('x_hill', r.get('x_lvlh'))
+    dropped = r.get('dropped_messages', 0) + sum(
+        int(c.get('rejected_unauthorized', 0)) for c in r.get('commands', {}).values())
+    summary = {'scenario': res.scenario['name'], 'mode': r['mode'], 'steps': r['steps'],
+               'status': 'degraded' if res.degraded else 'nominal',
+               'final_position_error_m': float(sum(v * v for v in x[-1][:3]) ** 0.5),
+               'coast_steps': r['coast_steps'], 'controller_timeouts': r['timeouts'],
+               'lost_nodes': ', '.join(res.lost_nodes) or 'none',
+               'respawns': sum(res.restarts.values()),
+               'dropped_messages': dropped, 'publish_waits': r.get('publish_waits', 0),
+               'intruders': r.get('intruders', 'none'),
+               **m, 'domain_id': res.domain_id}
+    if res.run_dir.exists():
+        summary['trajectory'] = str(res.run_dir / 'result.json')
+    if bag:
+        summary['bag'] = bag
+        summary['bag_complete'] = bool(res.verify is not None and res.verify.complete)
+    return summary

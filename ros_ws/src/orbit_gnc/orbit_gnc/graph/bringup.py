@@ -5,7 +5,7 @@ One place that turns (scenario, options) into processes, used by
 """
 from __future__ import annotations
 
-import json
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +14,7 @@ import yaml
 
 from orbit_gnc.graph.domain import graph_environment
 from orbit_gnc.graph.processes import ProcessGroup, executable
+from orbit_gnc.ros.trajectory_log import load_result
 
 PLANT = 'orbit_sim_node'
 POSITION = 'orbit_mpc_node'
@@ -35,19 +36,33 @@ class RunOptions:
     controller_params: dict = field(default_factory=dict)
     attitude_params: dict = field(default_factory=dict)
     params_file: str | None = None     # ROS 2 parameter YAML for the controllers (orbit-gnc tune)
-    run_dir: str | None = None
+    run_dir: str | None = None         # kept after the run; default: a temp dir removed at the end
+    keep_run_dir: bool = False         # keep the temp run dir (logs, trajectory) after the run
+    respawn: bool = False              # restart a controller that dies (as ROS launch's respawn)
+    max_respawns: int = 3              # per node
     timeout_s: float = 3600.0
     overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
 
 
 @dataclass
 class RunResult:
+    """What a graph run gave: the plant's result, and what the supervisor saw.
+
+    ``returncode``: 0 completed nominal, 3 completed degraded (``degraded`` says
+    why), 2 bad input (a node refused its parameters), 1 failed (no result).
+    """
+
     returncode: int
     domain_id: int
     run_dir: Path
     result: dict | None
     exit_codes: dict
     scenario: dict
+    events: list = field(default_factory=list)      # one line per supervision event
+    lost_nodes: list = field(default_factory=list)  # names of nodes that died mid-run
+    restarts: dict = field(default_factory=dict)    # name -> respawn count
+    degraded: list = field(default_factory=list)    # why the run is not nominal
+    verify: object = None                           # orbit_gnc.bag.verify.VerifyReport
 
 
 def prepare_scenario(opts: RunOptions) -> dict:
@@ -93,6 +108,8 @@ def _ros_args(params: dict) -> list[str]:
     for k, v in params.items():
         if isinstance(v, bool):
             v = 'true' if v else 'false'
+        elif isinstance(v, str) and v == '':
+            v = "''"
         elif isinstance(v, (list, tuple)):
             v = '[' + ','.join(repr(float(x)) if not isinstance(x, str) else x for x in v) + ']'
         args += ['-p', f'{k}:={v}']
@@ -118,7 +135,7 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
         att = {**common, 'use_sim_time': True, **opts.attitude_params}
         cmds.append((ATTITUDE, [executable(ATTITUDE)] + _ros_args(att) + params_file))
     plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
-             'result_path': str(result_path), 'wait_for_subscribers': 1 if opts.bag else 0}
+             'result_path': str(result_path), 'record_node': RECORDER if opts.bag else ''}
     if opts.rate is not None:
         plant['rate_factor'] = float(opts.rate)
     plant.update(opts.plant_params)
@@ -126,13 +143,18 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
     return cmds
 
 
-def run_graph(opts: RunOptions, on_started=None) -> RunResult:
-    """Start the graph, wait for the plant to finish (or Ctrl-C), stop everything.
+def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
+    """Start the graph, supervise it until the plant finishes (or Ctrl-C), stop everything.
 
     ``on_started(group)`` is called once all processes are up (tests use it to
-    kill and restart a controller). Always leaves no process behind.
+    kill a node); ``on_event(line)`` gets each supervision event as it happens
+    (a node died, was restarted, the bag was verified). Always leaves no
+    process behind; the temp run dir is removed unless kept or the run failed.
     """
+    from orbit_gnc.graph.supervisor import Supervisor, finish_record, judge
+
     sc = prepare_scenario(opts)
+    temp = opts.run_dir is None
     run_dir = Path(opts.run_dir or tempfile.mkdtemp(prefix='orbit_gnc_run_'))
     run_dir.mkdir(parents=True, exist_ok=True)
     sc_path = run_dir / f"{sc['name']}.yaml"
@@ -142,24 +164,29 @@ def run_graph(opts: RunOptions, on_started=None) -> RunResult:
     env, lease = graph_environment(opts.domain_id)
     env.setdefault('PYTHONUNBUFFERED', '1')
     group = ProcessGroup(env, run_dir / 'logs')
-    codes = {}
-    rc = 1
+    sup = Supervisor(group, PLANT, respawnable={POSITION, ATTITUDE} if opts.respawn else set(),
+                     max_respawns=opts.max_respawns, on_event=on_event)
     try:
         for name, argv in node_commands(sc_path, sc, opts, result_path):
             group.start(name, argv)
         if on_started is not None:
             on_started(group)
-        ended = group.wait_any_exit({PLANT}, timeout_s=opts.timeout_s)
-        rc = 0 if ended is not None and ended.name == PLANT and ended.proc.returncode == 0 else 1
+        sup.watch(timeout_s=opts.timeout_s)
     finally:
-        # Controllers first, the recorder last so it keeps the final samples.
+        # The plant first (if still running), the controllers, the recorder last so it keeps
+        # the final samples.
         codes = group.stop(order=[PLANT, POSITION, ATTITUDE, RECORDER])
         if lease is not None:
             lease.release()
-    result = json.loads(result_path.read_text()) if result_path.exists() else None
-    if result is None:
-        rc = rc or 1
-    return RunResult(rc, int(env['ROS_DOMAIN_ID']), run_dir, result, codes, sc)
+    result = load_result(result_path) if result_path.exists() else None
+    res = RunResult(1, int(env['ROS_DOMAIN_ID']), run_dir, result, codes, sc, sup.events,
+                    sorted(sup.lost), dict(sup.restarts))
+    if opts.bag:
+        res.verify = finish_record(opts.bag, RECORDER in sup.lost, sup.event)
+    res.returncode, res.degraded = judge(res, sup, recorded=bool(opts.bag))
+    if temp and not opts.keep_run_dir and res.returncode in (0, 3):
+        shutil.rmtree(run_dir, ignore_errors=True)
+    return res
 
 
 def metrics_of(result: dict, sc: dict) -> dict:

@@ -61,6 +61,17 @@ class ProcessGroup:
         self.nodes.append(node)
         return node
 
+    def restart(self, node: NodeProcess) -> NodeProcess:
+        """Start ``node`` again with the same command line (its log is appended to)."""
+        log = open(node.log_path, 'ab')
+        log.write(b'\n--- respawned ---\n')
+        log.flush()
+        node.proc = subprocess.Popen(node.argv, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True,
+                                     preexec_fn=_die_with_parent)
+        log.close()
+        return node
+
     def get(self, name: str) -> NodeProcess:
         return next(n for n in self.nodes if n.name == name)
 

@@ -29,7 +29,8 @@ chunk_interval : float
 discovery_period : float
     Graph polling period for new topics [s].
 qos_depth : int
-    Subscription queue depth [messages].
+    Subscription queue depth of best-effort topics [messages] (reliable ones keep all:
+    the writer waits for the recorder rather than lose a sample).
 scenario_yaml : str
     Scenario name or YAML path; its text is stored in the bag
     (``orbit_gnc_scenario`` metadata record) for ``bag metrics``.
@@ -193,8 +194,11 @@ class McapRecorderNode(Node):
         reliable = all(pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE for pub in pubs)
         latched = all(pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
                       for pub in pubs)
+        # Reliable topics: KEEP_ALL, so a recorder that falls behind makes the writer wait
+        # (flow control) instead of losing samples; best effort: a deep keep-last queue.
         qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=self.qos_depth,
+            history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST,
+            depth=self.qos_depth,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         hash_text = str(pubs[0].topic_type_hash) or type_hash(type_name)
@@ -213,6 +217,15 @@ class McapRecorderNode(Node):
         self.get_logger().info(f'subscribed to {topic} [{type_name}]')
 
     # -- shutdown ------------------------------------------------------------
+    def drain(self, executor, quiet_s: float = 0.3, max_s: float = 5.0) -> None:
+        """After a stop request: take what DDS still holds until ``quiet_s`` passes without a message."""
+        end = time.monotonic() + max_s
+        last, quiet_since = self.writer.message_count, time.monotonic()
+        while time.monotonic() < end and time.monotonic() - quiet_since < quiet_s:
+            executor.spin_once(timeout_sec=0.05)
+            if self.writer.message_count != last:
+                last, quiet_since = self.writer.message_count, time.monotonic()
+
     def finish(self) -> None:
         """Finalise the bag (summary, footer, metadata.yaml); idempotent."""
         if self._closed:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import AccelStamped, WrenchStamped
@@ -25,13 +26,16 @@ from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.commands import CommandChecker
+from orbit_gnc.ros.authority import CommandAuthority, NodeWatch
 from orbit_gnc.ros.conversions import ns_to_stamp, seconds_to_ns, set_vector3
+from orbit_gnc.ros.flow import FlowControl, FlowPublisher
 from orbit_gnc.ros.lockstep import LockstepGate
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
 from orbit_gnc.ros.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import is_geo, load_scenario_param
 from orbit_gnc.ros.trace import StepTrace
+from orbit_gnc.ros.trajectory_log import TrajectoryLog
 
 # Which topic each controller kind reads and which command it answers with.
 CONTROLLERS = {
@@ -75,8 +79,18 @@ def param_specs(sc: dict, case: dict | None = None) -> list[ParamSpec]:
                   'more (first samples may be lost while endpoints match) [s]', lo=1.0e-3, hi=600.0),
         ParamSpec('stale_timeout_s', 2.0 * dt, 'realtime: a command older than this (sim time) '
                   'is dropped and the plant coasts [s]', lo=0.0, hi=1.0e6),
-        ParamSpec('wait_for_subscribers', 0, 'extra subscribers of the relative state (e.g. the '
-                  'recorder) to wait for before the first step', lo=0, hi=64, read_only=True),
+        ParamSpec('wait_for_subscribers', 0, 'extra subscribers of the relative state to wait for '
+                  'before the first step', lo=0, hi=64, read_only=True),
+        ParamSpec('record_node', '', "the recorder's node name: the plant starts only once it has "
+                  'matched every topic of the graph, and lockstep never runs ahead of it '
+                  "(empty: no recorder)", read_only=True),
+        ParamSpec('position_source', 'orbit_mpc_node', 'the only node whose thrust commands are '
+                  'obeyed (others are refused, counted and reported)', read_only=True),
+        ParamSpec('attitude_source', 'attitude_pd_node', 'the only node whose torque commands are '
+                  'obeyed', read_only=True),
+        ParamSpec('publish_max_wait_s', 60.0, 'lockstep: longest wall-clock wait for a slow reader '
+                  '(the recorder) before a sample counts as dropped [s]', lo=0.0, hi=3600.0,
+                  read_only=True),
         ParamSpec('discovery_timeout_s', 60.0, 'give up if the graph is not complete after this [s]',
                   lo=0.1, hi=3600.0, read_only=True),
         ParamSpec('publish_chaser_eci', True, 'publish /orbit/chaser_eci (the reference ECI state '
@@ -84,7 +98,8 @@ def param_specs(sc: dict, case: dict | None = None) -> list[ParamSpec]:
         ParamSpec('publish_disturbance', True, 'publish /orbit/disturbance_accel'),
         ParamSpec('diagnostics_period_s', 1.0, 'wall-clock period of /diagnostics [s]',
                   lo=0.01, hi=3600.0, read_only=True),
-        ParamSpec('result_path', '', 'if set, write the trajectory (JSON) there at the end',
+        ParamSpec('result_path', '', 'if set, write the run summary (JSON) there and stream the '
+                  'trajectory beside it (<result_path>.f64, orbit_gnc.ros.trajectory_log)',
                   read_only=True),
     ]
 
@@ -132,13 +147,20 @@ class OrbitSimNode(Node):
         self.exit_code = 0
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
-        self.pub_clock = self.create_publisher(ClockMsg, T.CLOCK, CLOCK_QOS)
-        self.pub_rel = self.create_publisher(Odometry, T.RELATIVE_STATE, STATE_QOS)
-        self.pub_att = self.create_publisher(Odometry, T.ATTITUDE, STATE_QOS)
-        self.pub_chaser = self.create_publisher(Odometry, T.CHASER_ECI, STATE_QOS)
-        self.pub_ref = self.create_publisher(Odometry, T.REFERENCE_ECI, STATE_QOS)
-        self.pub_dist = self.create_publisher(AccelStamped, T.DISTURBANCE, STATE_QOS)
-        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        # Lockstep waits for a slow reader (never runs ahead of the record); real time drops
+        # and counts (orbit_gnc.ros.flow).
+        self.flow = FlowControl(p['mode'] == 'lockstep', p['publish_max_wait_s'])
+
+        def publisher(msg_type, topic, qos):
+            return FlowPublisher(self, self.create_publisher(msg_type, topic, qos), self.flow)
+
+        self.pub_clock = publisher(ClockMsg, T.CLOCK, CLOCK_QOS)
+        self.pub_rel = publisher(Odometry, T.RELATIVE_STATE, STATE_QOS)
+        self.pub_att = publisher(Odometry, T.ATTITUDE, STATE_QOS)
+        self.pub_chaser = publisher(Odometry, T.CHASER_ECI, STATE_QOS)
+        self.pub_ref = publisher(Odometry, T.REFERENCE_ECI, STATE_QOS)
+        self.pub_dist = publisher(AccelStamped, T.DISTURBANCE, STATE_QOS)
+        self.pub_diag = publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         # The lockstep states go out as CDR bytes (orbit_gnc.ros.wire): no Python message tree.
         self.enc_rel = wire.OdometryEncoder(self.frame_rel, T.FRAME_CHASER)
         self.enc_att = wire.OdometryEncoder(T.FRAME_ECI, 'body')
@@ -161,13 +183,15 @@ class OrbitSimNode(Node):
                 COMMAND_QOS, on_malformed=lambda exc, n=name: self._on_malformed(n, exc))
         self.gate = LockstepGate(self.controllers, p['command_timeout_s'], p['lost_wait_s'],
                                  p['resend_period_s'])
+        self.source_of = {'position': p['position_source'], 'attitude': p['attitude_source']}
+        self.authority = CommandAuthority(self, {
+            n: (CONTROLLERS[n]['cmd_topic'], self.subs[n], self.source_of[n]) for n in self.controllers})
+        self.watch = NodeWatch(self, [self.source_of[n] for n in self.controllers] + [p['record_node']])
 
-        self.t_log = [0.0]
-        self.x_log = [self._relative_state().tolist()]
-        self.u_log = []
-        self.torque_log = []
-        self.state_log = [self.plant.state().tolist()] if self.geo else None
-        self.tick_wall_s = []
+        self.x_now = self._relative_state().tolist()
+        self.traj = self._open_trajectory(p['result_path'])
+        self.unacked_topics = []
+        self.warn_lost_logged = False
         self.coast_steps = 0
         self.started = False
         self.start_wall_s = self._now()
@@ -222,7 +246,48 @@ class OrbitSimNode(Node):
         for pub, topic in pairs:
             if pub.get_subscription_count() < self.count_subscribers(topic):
                 return False
-        return 'attitude' not in self.controllers or self.pub_att.get_subscription_count() >= 1
+        if 'attitude' not in self.controllers or self.pub_att.get_subscription_count() >= 1:
+            return self._recorder_ready()
+        return False
+
+    def _recorder_ready(self) -> bool:
+        """The recorder (``record_node``) has matched every topic of the graph it will record.
+
+        Every plant topic and every command topic must list the recorder among
+        its subscriptions, and each plant writer must have matched all the
+        readers the graph shows (so the first samples reach the record too).
+        """
+        rec = self.params.values['record_node']
+        if not rec:
+            return True
+        ns = self.get_namespace()
+        topics = [pub.topic_name for pub in self._all_publishers()]
+        topics += [CONTROLLERS[c]['cmd_topic'] for c in self.controllers]
+        for topic in topics:
+            if not any((s.node_name, s.node_namespace) == (rec, ns)
+                       for s in self.get_subscriptions_info_by_topic(topic)):
+                return False
+        return all(pub.get_subscription_count() >= self.count_subscribers(pub.topic_name)
+                   for pub in self._all_publishers())
+
+    def _all_publishers(self):
+        return (self.pub_rel, self.pub_ref, self.pub_att, self.pub_chaser, self.pub_dist,
+                self.pub_clock, self.pub_diag)
+
+    def _open_trajectory(self, path: str):
+        """Row 0 of the streamed trajectory (None without ``result_path``)."""
+        if not path:
+            return None
+        blocks = [('t_s', 1), ('x_lvlh' if self.geo else 'x_hill', 6),
+                  ('u_lvlh_N' if self.geo else 'u_hill_N', 3)]
+        if self.geo:
+            blocks += [('torque_body_N_m', 3), ('states', self.plant.state().size)]
+        blocks.append(('wall_s', 1))
+        log = TrajectoryLog(Path(path).with_suffix('.f64'), blocks)
+        nan3 = (float('nan'),) * 3
+        extra = (nan3, self.plant.state().tolist()) if self.geo else ()
+        log.append((0.0,), self.x_now, nan3, *extra, (self._now(),))
+        return log
 
     # -- publishing ---------------------------------------------------------
     def _refresh_readers(self) -> None:
@@ -242,7 +307,7 @@ class OrbitSimNode(Node):
         readers = self.readers
         # The relative state first: every position controller waits for it. The
         # others a controller may pair with it (by stamp) follow at once.
-        x = self.x_log[-1]
+        x = self.x_now
         state = self.enc_rel.pv(t_ns, x[:3], x[3:])
         self.trace.mark('state_publish')
         self.pub_rel.publish(state)
@@ -276,14 +341,28 @@ class OrbitSimNode(Node):
         values = {'step': self.k, 't_s': self.plant.t_s, 'coast_steps': self.coast_steps,
                   'timeouts': self.gate.timeouts, 'recoveries': self.gate.recoveries,
                   'lost_controllers': ','.join(sorted(self.gate.lost)) or 'none',
-                  'applied_thrust_N': ' '.join(f'{u:.6g}' for u in self.plant.last_applied_N)}
+                  'applied_thrust_N': ' '.join(f'{u:.6g}' for u in self.plant.last_applied_N),
+                  'dt_s': self.dt_s, 'n_steps': self.n_steps,
+                  'publish_waits': self.flow.waits, 'dropped_messages': self.flow.dropped,
+                  'lost_nodes': ','.join(sorted(self.watch.lost)) or 'none',
+                  **self.authority.values()}
         for name, chk in self.checkers.items():
             values.update({f'{name}_{k}': v for k, v in chk.counts().items()})
         rejected = sum(sum(c.rejected.values()) for c in self.checkers.values())
-        level = diag.WARN if (self.gate.lost or self.warn) else diag.OK
+        intruders = self.authority.active_intruders()
+        problem = self.gate.lost or self.warn or intruders or self.watch.lost or self.flow.dropped
+        level = diag.WARN if problem else diag.OK
         message = self.warn or (f'{rejected} commands rejected' if rejected else 'nominal')
+        if self.flow.dropped:
+            message = f'{self.flow.dropped} samples dropped (a reader too slow): {self.flow.dropped_by_topic}'
+        if self.watch.lost:
+            message = f"node lost: {','.join(sorted(self.watch.lost))}"
+        if intruders:
+            message = f"commands refused: unexpected publisher {','.join(intruders)}"
         if self.gate.lost:
-            message = f"controller lost: {','.join(sorted(self.gate.lost))}; coasting"
+            lost = sorted(self.gate.lost)
+            message = (f"controller lost: {','.join(lost)} "
+                       f"({','.join(self.source_of[c] for c in lost)}); coasting")
         self.pub_diag.publish(diag.array(ns_to_stamp(seconds_to_ns(self.plant.t_s)), [
             diag.status('orbit_sim_node: plant', level, message, values, 'orbit_sim_node')]))
 
@@ -291,6 +370,11 @@ class OrbitSimNode(Node):
     def _poll(self) -> None:
         now = self._now()
         self._refresh_readers()
+        if self.watch.poll(now):  # every period_s: who is alive, who writes commands
+            self.authority.refresh_all()
+        if self.watch.lost and not self.warn_lost_logged:
+            self.get_logger().warn(f'node lost: {sorted(self.watch.lost)}')
+        self.warn_lost_logged = bool(self.watch.lost)
         if not self.started:
             if self._graph_ready():
                 self._start()
@@ -329,6 +413,10 @@ class OrbitSimNode(Node):
     def _on_command(self, name: str, sample) -> None:
         self.trace.mark('command_in')
         chk = self.checkers[name]
+        if not self.authority.allows(name):
+            chk.reject('unauthorized')
+            self.warn = f'rejected {name} command: unexpected publisher'
+            return
         stamp_ns, value, reason = chk.check(sample)
         if reason is not None:
             self.warn = f'rejected {name} command: {reason}'
@@ -372,15 +460,13 @@ class OrbitSimNode(Node):
         self.trace.mark('step_start')
         applied, applied_torque = self._plant_step(self.plant, u, torque, self.dt_s)
         self.k += 1
-        self.u_log.append(applied.tolist())
-        self.t_log.append(self.plant.t_s)
-        self.x_log.append(self._relative_state().tolist())
-        if self.geo:
-            self.torque_log.append(applied_torque.tolist())
-            self.state_log.append(self.plant.state().tolist())
+        self.x_now = self._relative_state().tolist()
+        if self.traj is not None:
+            extra = (applied_torque.tolist(), self.plant.state().tolist()) if self.geo else ()
+            self.traj.append((self.plant.t_s,), self.x_now, applied.tolist(), *extra,
+                             (self._now(),))
 
     def _realtime_tick(self) -> None:
-        self.tick_wall_s.append(self._now())
         t_ns = seconds_to_ns(self.plant.t_s)
         stale_ns = seconds_to_ns(self.params.values['stale_timeout_s'])
         cmd = self.latest.get('position')
@@ -414,37 +500,56 @@ class OrbitSimNode(Node):
             # The final state t_N too (recorded; a controller's answer to it is ignored).
             self._publish_state()
         self._publish_diagnostics()
-        # Reliable samples still unacknowledged would be lost when the process exits.
-        # Acks ride on the writer's heartbeats (seconds apart), so the wait is capped.
-        from rclpy.duration import Duration
-        for pub in (self.pub_rel, self.pub_ref, self.pub_att, self.pub_clock, self.pub_chaser,
-                    self.pub_dist, self.pub_diag):
-            if not pub.wait_for_all_acked(Duration(seconds=1.0)):
-                self.get_logger().debug(f'{pub.topic_name}: not all samples acknowledged')
+        self._wait_acknowledged()
         self.trace.dump()
-        path = self.params.values['result_path']
-        if path:
-            self._write_result(path)
+        if self.traj is not None:
+            self.traj.close()
+            self._write_result(self.params.values['result_path'])
         self.get_logger().info(f'run complete: {self.k} steps, t = {self.plant.t_s:g} s')
         self.done_future.set_result(self.k)
 
+    def finish(self) -> None:
+        """Stopped by a signal before the end: keep the trajectory so far and its summary."""
+        if self.done_future.done() or self.traj is None:
+            return
+        self.stepping_wall_s = self._now() - getattr(self, 'stepping_since_s', self._now())
+        self.traj.close()
+        self._write_result(self.params.values['result_path'])
+
+    def _wait_acknowledged(self) -> None:
+        """Let every reader acknowledge what was published before the process exits.
+
+        Unacknowledged reliable samples die with the writer. Acks ride on the
+        writer's heartbeats (up to seconds apart), so the wait is bounded: 10 s
+        in all with a recorder (the record must be complete), 2 s without.
+        """
+        from rclpy.duration import Duration
+        budget_s = 10.0 if self.params.values['record_node'] else 2.0
+        deadline = self._now() + budget_s
+        for pub in self._all_publishers():
+            left = max(deadline - self._now(), 0.0)
+            if not pub.wait_for_all_acked(Duration(seconds=left)):
+                self.unacked_topics.append(pub.topic_name)
+        if self.unacked_topics:
+            self.get_logger().warn(f'not all samples acknowledged on {self.unacked_topics} '
+                                   f'within {budget_s:g} s')
+
     def _write_result(self, path: str) -> None:
-        periods = np.diff(self.tick_wall_s) if len(self.tick_wall_s) > 1 else np.zeros(0)
         result = {
             'scenario': self.sc['name'], 'mode': self.params.values['mode'],
-            'dt_s': self.dt_s, 'steps': self.k,
-            't_s': self.t_log,
+            'dt_s': self.dt_s, 'steps': self.k, 'n_steps': self.n_steps,
             'coast_steps': self.coast_steps, 'timeouts': self.gate.timeouts,
             'recoveries': self.gate.recoveries,
             'commands': {n: c.counts() for n, c in self.checkers.items()},
-            'step_period_wall_s': periods.tolist(),
             'stepping_wall_s': self.stepping_wall_s,
+            'publish_waits': self.flow.waits, 'dropped_messages': self.flow.dropped,
+            'dropped_by_topic': self.flow.dropped_by_topic, 'unacked_topics': self.unacked_topics,
+            'lost_nodes': sorted(self.watch.ever_lost), **self.authority.values(),
+            'per_step_blocks': ['u_lvlh_N', 'torque_body_N_m'] if self.geo else ['u_hill_N'],
+            **self.traj.layout(),
         }
-        if self.geo:  # relative state in LVLH, the full kernel state for the metrics
-            result.update(x_lvlh=self.x_log, u_lvlh_N=self.u_log, torque_body_N_m=self.torque_log,
-                          states=self.state_log, params=self.plant.p.tolist())
-        else:
-            result.update(x_hill=self.x_log, u_hill_N=self.u_log)
+        if self.geo:  # the kernel parameters, for the metrics
+            result['params'] = self.plant.p.tolist()
         with open(path, 'w', encoding='utf-8') as fh:
             json.dump(result, fh)
 

@@ -1,7 +1,8 @@
 """Validation of incoming actuator commands (a plant never trusts a command).
 
 A command is rejected, and counted under its reason, when its bytes do not
-parse (malformed), it holds NaN or Inf, names the wrong frame, or is stale
+parse (malformed), it comes while a writer of another node is matched on the topic
+(unauthorized, decided by ``orbit_gnc.ros.authority``), it holds NaN or Inf, names the wrong frame, or is stale
 (stamped before the step it would act on). Saturation is not done here: the core plant clips what it applies.
 """
 from __future__ import annotations
@@ -11,7 +12,7 @@ from collections import Counter
 
 import numpy as np
 
-REASONS = ('malformed', 'nan', 'inf', 'wrong_frame', 'stale', 'future')
+REASONS = ('malformed', 'nan', 'inf', 'wrong_frame', 'stale', 'future', 'unauthorized')
 
 
 class CommandChecker:

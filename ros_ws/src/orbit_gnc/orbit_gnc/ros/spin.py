@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import gc
 import os
+import signal
 import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from orbit_gnc.ros.params import StartupParameterError
 
@@ -24,20 +26,47 @@ def make_executor():
     return EventsExecutor()
 
 
+class StopRequest:
+    """SIGINT / SIGTERM set a flag the spin loop reads between slices.
+
+    rclpy's own handlers shut the context down at once, from inside whatever
+    callback is running, so a node publishing at that moment died with
+    ``RCLError: publisher's context is invalid``. Here the context stays valid
+    until the loop has ended and the node has finished (the recorder drains
+    and closes its bag, the plant writes its result), then it is shut down.
+    """
+
+    def __init__(self):
+        self.signum = None
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._on_signal)
+
+    def _on_signal(self, signum, frame):
+        self.signum = signum
+
+    def __bool__(self) -> bool:
+        return self.signum is not None
+
+
 def run(node_factory, args=None, slice_s: float = 0.1, startup_errors: tuple = ()) -> int:
     """Create the node with ``node_factory()`` and spin it until it finishes.
 
     ``slice_s`` [s] is the spin slice; a node with an ``on_slice()`` method has
-    it called after each slice (the recorder's topic discovery). Exceptions in
-    ``startup_errors`` are reported like an invalid parameter.
-    Returns the process exit code: 0 on completion or Ctrl-C, 2 on an invalid
-    parameter (its one-line message on stderr), the node's ``exit_code`` if set.
+    it called after each slice (the recorder's topic discovery); one with
+    ``drain(executor)`` has it called after a stop request, before ``finish()``.
+    Exceptions in ``startup_errors`` are reported like an invalid parameter.
+    Returns the process exit code: 0 on completion or a stop by signal, 2 on an
+    invalid parameter (its one-line message on stderr), the node's ``exit_code`` if set.
     """
-    rclpy.init(args=args)
-    # rclpy.init installs handlers for SIGINT and SIGTERM that shut the
-    # context down, which ends spin() below with ExternalShutdownException.
+    stop = StopRequest()
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:  # rcl refused the command line (e.g. a bad -p rule)
+        print(f'invalid ROS arguments: {str(exc).splitlines()[0]}', file=sys.stderr)
+        return 2
     node = None
     code = 0
+    executor = None
     try:
         node = node_factory()
         executor = make_executor()
@@ -47,28 +76,9 @@ def run(node_factory, args=None, slice_s: float = 0.1, startup_errors: tuple = (
         # passes short (measured before: 10 ms steps in 0.1% of a lockstep run).
         # No gc.collect() first: it takes ~40 ms, and peers may be waiting already.
         gc.freeze()
-        # A node that ends by itself (the plant at scenario end) completes
-        # node.done_future; the others spin until Ctrl-C / SIGTERM.
-        # spin() and spin_until_future_complete() without a timeout never
-        # return and ignore SIGINT with rclpy 7.1.6's EventsExecutor (measured
-        # here), so spin in short slices, which both executors handle.
-        done = getattr(node, 'done_future', None)
-        profile_dir = os.environ.get('ORBIT_GNC_PROFILE_DIR')
-        profiler = None
-        if profile_dir:  # bench/bench_graph.py --profile: where the time goes, per node
-            import cProfile
-            profiler = cProfile.Profile()
-            profiler.enable()
-        on_slice = getattr(node, 'on_slice', None)
-        try:
-            while rclpy.ok() and not (done is not None and done.done()):
-                executor.spin_once(timeout_sec=slice_s)
-                if on_slice is not None:
-                    on_slice()
-        finally:
-            if profiler is not None:
-                profiler.disable()
-                profiler.dump_stats(os.path.join(profile_dir, f'{node.get_name()}.prof'))
+        _spin(node, executor, slice_s, stop)
+        if stop and hasattr(node, 'drain'):
+            node.drain(executor)
         code = int(getattr(node, 'exit_code', 0))
     except (StartupParameterError, *startup_errors) as exc:
         print(str(exc).replace('\n', ' '), file=sys.stderr)
@@ -80,6 +90,34 @@ def run(node_factory, args=None, slice_s: float = 0.1, startup_errors: tuple = (
             finish = getattr(node, 'finish', None)
             if finish is not None:
                 finish()
+            if executor is not None:
+                executor.remove_node(node)
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def _spin(node, executor, slice_s: float, stop: StopRequest) -> None:
+    """Spin in slices until the node is done (``done_future``) or a stop is requested.
+
+    spin() and spin_until_future_complete() without a timeout never return and
+    ignore signals with rclpy 7.1.6's EventsExecutor (measured here), so spin in
+    short slices, which both executors handle.
+    """
+    done = getattr(node, 'done_future', None)
+    on_slice = getattr(node, 'on_slice', None)
+    profile_dir = os.environ.get('ORBIT_GNC_PROFILE_DIR')
+    profiler = None
+    if profile_dir:  # bench/bench_graph.py --profile: where the time goes, per node
+        import cProfile
+        profiler = cProfile.Profile()
+        profiler.enable()
+    try:
+        while not stop and not (done is not None and done.done()):
+            executor.spin_once(timeout_sec=slice_s)
+            if on_slice is not None:
+                on_slice()
+    finally:
+        if profiler is not None:
+            profiler.disable()
+            profiler.dump_stats(os.path.join(profile_dir, f'{node.get_name()}.prof'))
