@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from orbit_gnc.graph.domain import graph_environment
+from orbit_gnc.graph.domain import domain_port_free, graph_environment, nodes_on_domain
 from orbit_gnc.graph.processes import ProcessGroup, executable
 from orbit_gnc.ros.trajectory_log import load_result
 
@@ -42,6 +42,10 @@ class RunOptions:
     max_respawns: int = 3              # per node
     timeout_s: float = 3600.0
     overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
+
+
+class DomainBusyError(ValueError):
+    """The chosen ROS_DOMAIN_ID already holds ROS nodes (another graph would mix with this one)."""
 
 
 @dataclass
@@ -163,6 +167,17 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
     result_path = run_dir / 'result.json'
     env, lease = graph_environment(opts.domain_id)
     env.setdefault('PYTHONUNBUFFERED', '1')
+    if lease is None:  # a domain we did not reserve: it must not hold a graph already
+        busy = nodes_on_domain(env)
+        if not busy and not domain_port_free(int(env['ROS_DOMAIN_ID'])):
+            busy = ['DDS participants not yet named']  # its first RTPS port is bound
+        if busy:
+            if temp:
+                shutil.rmtree(run_dir, ignore_errors=True)
+            raise DomainBusyError(
+                f"ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']} is in use by {', '.join(busy[:6])}"
+                f"{' ...' if len(busy) > 6 else ''}: choose another --domain-id or leave it out "
+                f'(a free one is picked)')
     group = ProcessGroup(env, run_dir / 'logs')
     sup = Supervisor(group, PLANT, respawnable={POSITION, ATTITUDE} if opts.respawn else set(),
                      max_respawns=opts.max_respawns, on_event=on_event)

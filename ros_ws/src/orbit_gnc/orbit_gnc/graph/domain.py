@@ -70,6 +70,11 @@ def pick_free_domain_id(rng: random.Random | None = None) -> DomainLease:
     raise RuntimeError('no free ROS_DOMAIN_ID in 1..101 on this machine')
 
 
+def domain_port_free(domain_id: int) -> bool:
+    """True when no DDS participant holds the domain's first unicast port on this machine."""
+    return _port_free(rtps_unicast_port(domain_id))
+
+
 def graph_environment(domain_id: int | None = None, base: dict | None = None):
     """Environment for a run: ROS_DOMAIN_ID and localhost discovery unless already set.
 
@@ -90,3 +95,34 @@ def graph_environment(domain_id: int | None = None, base: dict | None = None):
 def apply_discovery_defaults() -> None:
     """For the inspection tools: localhost discovery unless the user chose otherwise."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
+_PROBE = '''
+import sys, time, rclpy
+rclpy.init()
+node = rclpy.create_node('orbit_gnc_domain_probe')
+end = time.monotonic() + float(sys.argv[1])
+names = set()
+while time.monotonic() < end:
+    names |= {ns.rstrip('/') + '/' + n for n, ns in node.get_node_names_and_namespaces()
+              if n != 'orbit_gnc_domain_probe'}
+    time.sleep(0.1)
+print('\\n'.join(sorted(names)))
+node.destroy_node()
+rclpy.try_shutdown()
+'''
+
+
+def nodes_on_domain(env: dict, wait_s: float = 3.0) -> list[str]:
+    """Names of the ROS nodes discovered within ``wait_s`` on ``env``'s ROS_DOMAIN_ID.
+
+    Runs in a child process, so the launcher itself never joins the graph.
+    """
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, '-c', _PROBE, str(wait_s)], env=env, capture_output=True,
+                         text=True, timeout=wait_s + 30)
+    if out.returncode != 0:
+        raise RuntimeError(f'domain probe failed: {(out.stderr.strip().splitlines() or ["?"])[-1]}')
+    return [ln for ln in out.stdout.splitlines() if ln.strip()]

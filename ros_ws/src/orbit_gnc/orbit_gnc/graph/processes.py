@@ -3,8 +3,8 @@
 Each node runs in its own session (so a terminal Ctrl-C reaches only the
 launcher, which then stops the nodes in a chosen order: the recorder last),
 and with PR_SET_PDEATHSIG=SIGTERM, so that even a launcher killed with
-SIGKILL takes its nodes with it. Stopping is SIGINT, then SIGTERM, then
-SIGKILL, each after a grace period.
+SIGKILL takes its nodes with it. Stopping is SIGTERM, then SIGKILL after a
+grace period.
 """
 from __future__ import annotations
 
@@ -96,7 +96,10 @@ class ProcessGroup:
 
     @staticmethod
     def _stop_one(n: NodeProcess, grace_s: float) -> None:
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        # SIGTERM, not SIGINT: a node still importing (no handler yet) then ends silently by the
+        # default action instead of printing a KeyboardInterrupt traceback; once started, its
+        # handler (orbit_gnc.ros.spin.StopRequest) treats both alike.
+        for sig in (signal.SIGTERM, signal.SIGKILL):
             if n.proc.poll() is not None:
                 return
             try:

@@ -44,6 +44,10 @@ CONTROLLERS = {
 }
 
 
+# Steps coasted per 20 ms poll while a controller's node is absent (~10,000 steps/s).
+COAST_BURST_STEPS = 200
+
+
 def param_specs(sc: dict, case: dict | None = None) -> list[ParamSpec]:
     """The plant's parameters; ``case`` (GEO, ``orbit_gnc_core.geo.case``) swaps in its model."""
     sim = sc['simulation']
@@ -372,6 +376,10 @@ class OrbitSimNode(Node):
         self._refresh_readers()
         if self.watch.poll(now):  # every period_s: who is alive, who writes commands
             self.authority.refresh_all()
+            # Not waited for: a controller whose node is gone, or whose topic carries an
+            # intruder (its commands are refused anyway).
+            self.gate.absent = {c for c in self.controllers if self.source_of[c] in self.watch.lost
+                                or not self.authority.trusted[c]}
         if self.watch.lost and not self.warn_lost_logged:
             self.get_logger().warn(f'node lost: {sorted(self.watch.lost)}')
         self.warn_lost_logged = bool(self.watch.lost)
@@ -387,10 +395,13 @@ class OrbitSimNode(Node):
             return
         if self.gate.needs_resend(now):
             self._publish_state(essential_only=True)
-        lost = self.gate.expire(now)
-        if lost:
-            self.get_logger().warn(f'no command from {lost} within the timeout: coasting', once=False,
-                                   throttle_duration_sec=5.0)
+        # A controller whose node is gone is not waited for: coast a slice of steps at once
+        # (bounded, so the graph is looked at again and a respawned node is seen).
+        for _ in range(COAST_BURST_STEPS if self.gate.absent else 1):
+            lost = self.gate.expire(self._now())
+            if not lost or self.done_future.done():
+                break
+            self.get_logger().warn(f'no command from {lost}: coasting', throttle_duration_sec=5.0)
             self._advance()
 
     def _start(self) -> None:

@@ -8,6 +8,8 @@ message can be lost while DDS endpoints finish matching), and after
 ``timeout_s`` it gives up on a missing controller: the plant coasts on that
 actuator, reports it, and waits only ``lost_wait_s`` per step for it until it
 answers again (a restarted controller resumes control on its first answer).
+A controller whose node has left the graph (``absent``, from the plant's node
+watch) is not waited for at all: the plant coasts on it at full speed.
 """
 from __future__ import annotations
 
@@ -27,6 +29,7 @@ class LockstepGate:
         self.lost_wait_s = lost_wait_s
         self.resend_period_s = resend_period_s
         self.lost: set[str] = set()
+        self.absent: set[str] = set()  # controllers whose node is gone from the graph: no wait
         self.pending_ns: int | None = None
         self.received: dict = {}
         self.sent_wall_s = 0.0
@@ -78,7 +81,8 @@ class LockstepGate:
         if not missing:
             return []
         # Wait for the longest applicable wait of any missing controller.
-        limit = max(self.lost_wait_s if c in self.lost else self.timeout_s for c in missing)
+        limit = max(0.0 if c in self.absent else self.lost_wait_s if c in self.lost else self.timeout_s
+                    for c in missing)
         if waited < limit:
             return []
         newly = [c for c in missing if c not in self.lost]
