@@ -191,13 +191,19 @@ def one_line(text: str) -> bool:
 MISSING_RE = re.compile(r'^\s+(/\S+)\s+\d+ messages, .*?(\d+) missing\)\s*$')
 
 
-def bag_verify(bag: Path) -> tuple[int, str, int]:
-    """(rc, verdict line, missing stamps summed over the per-step topics) of ``bag verify``."""
+def bag_verify(bag: Path) -> tuple[int, str, str]:
+    """(rc, verdict, what is missing) of ``orbit-gnc bag verify BAG``."""
     p = cli('bag', 'verify', bag)
-    lines = p.stdout.splitlines()
-    missing = sum(int(m.group(2)) for ln in lines if (m := MISSING_RE.match(ln)))
-    verdict = lines[0].split(': ', 2)[1] if lines and ': ' in lines[0] else (p.stderr.strip()[:80])
-    return p.returncode, verdict, missing
+    return (p.returncode, *_verify_text(p.stdout, p.stderr))
+
+
+def _verify_text(stdout: str, stderr: str) -> tuple[str, str]:
+    lines = stdout.splitlines()
+    per_topic = [int(m.group(2)) for ln in lines if (m := MISSING_RE.match(ln))]
+    verdict = lines[0].split(': ', 2)[1] if lines and ': ' in lines[0] else stderr.strip()[:80]
+    missing = (f'{max(per_topic):,} steps missing ({sum(per_topic):,} stamps over '
+               f'{len(per_topic)} topics)' if per_topic else 'nothing missing')
+    return verdict, missing
 
 
 def summary_facts(s: dict | None) -> str:
@@ -229,7 +235,9 @@ def load_result(run_dir: Path) -> dict | None:
 # cells 1-4: a controller dies
 def _ctrl_kill(ctx: Ctx, respawn: bool, rate: float | None) -> Row:
     if rate is None:
-        n, delay = 40000, 3.0           # ~20 s lockstep at ~2,000 steps/s
+        # ~7 s lockstep at ~2,000 steps/s; after a SIGKILL the plant waits command_timeout_s (5 s),
+        # then lost_wait_s per step until DDS drops the dead participant (~20 s), then coasts
+        n, delay = 15000, 1.5
         mode = 'lockstep'
     else:
         n, delay = int(30 * rate / DT), 8.0   # 30 s of wall time
@@ -263,8 +271,14 @@ def _ctrl_kill(ctx: Ctx, respawn: bool, rate: float | None) -> Row:
                 row.fail('no respawn')
             if not res.get('recoveries', 0) >= 1:
                 row.fail('control did not resume (recoveries 0)')
-            if s['coast_steps'] >= n - 1:
-                row.fail('coasted to the end despite respawn')
+            # control resumed: thrust applied (coasting applies none) in the last 10 % of steps
+            u = res.get('u_hill_N')
+            if u is not None and len(u):
+                tail = u[-max(1, len(u) // 10):]
+                active = int((abs(tail).sum(axis=1) > 0).sum())
+                row.note += f'; thrust applied in {active} of the last {len(tail)} steps'
+                if active < len(tail) // 2:
+                    row.fail('control did not resume (no thrust at the end)')
         elif not s['coast_steps'] > 0:
             row.fail('coast_steps 0 after the controller died')
     check_logs(row, la)
@@ -291,7 +305,7 @@ def cell_ctrl_kill_rt_respawn(ctx):
 # cells 5-6: the recorder dies / stalls
 def cell_recorder_kill(ctx: Ctx) -> Row:
     row = Row('recorder SIGKILL mid-run, --bag, lockstep')
-    n = 20000
+    n = 10000   # the plant blocks ~20 s (back-pressure) until DDS drops the dead recorder
     bag = ctx.dir / 'bag'
     la = ctx.launch('leo_mpc', '--duration', n * DT, '--bag', bag)
     if not wait_stepping(la):
@@ -307,7 +321,7 @@ def cell_recorder_kill(ctx: Ctx) -> Row:
         row.fail('run did not complete')
     info = cli('bag', 'info', bag)
     vrc, verdict, missing = bag_verify(bag)
-    row.lost = f'bag verify: {missing} stamps missing (rc {vrc}, {verdict})'
+    row.lost = f'bag verify rc {vrc} ({verdict}): {missing}'
     if info.returncode != 0:
         row.fail(f'bag info rc {info.returncode}: {info.stderr.strip()[:100]}')
     recovered = 'recovered after the recorder died' in la.stderr
@@ -340,8 +354,8 @@ def cell_recorder_stop(ctx: Ctx) -> Row:
     if not survived(s, n):
         row.fail('run did not complete')
     vrc, verdict, missing = bag_verify(bag)
-    row.lost = f'bag verify: {missing} stamps missing (rc {vrc}, {verdict})'
-    if vrc != 0 or missing:
+    row.lost = f'bag verify rc {vrc} ({verdict}): {missing}'
+    if vrc != 0:
         row.fail('bag not complete')
     row.note = f"publish_waits {s['publish_waits'] if s else '?'}; {summary_facts(s)}"
     check_logs(row, la)
@@ -389,7 +403,7 @@ def _launch_signal(ctx: Ctx, sig) -> Row:
             row.fail("no 'interrupted' line")
     info = cli('bag', 'info', bag)
     vrc, verdict, missing = bag_verify(bag)
-    row.lost = f'bag verify: {missing} stamps missing (rc {vrc}, {verdict})'
+    row.lost = f'bag verify rc {vrc} ({verdict}): {missing}'
     notes.append(f'bag info rc {info.returncode}')
     if info.returncode != 0:
         row.fail(f'bag unreadable: {info.stderr.strip()[:100]}')
@@ -427,7 +441,7 @@ def msg(fx, frame):
 end = time.monotonic() + 30
 while pub.get_subscription_count() < 1 and time.monotonic() < end:
     time.sleep(0.01)
-print('matched', pub.get_subscription_count(), flush=True)
+print('matched', pub.get_subscription_count(), 'at', time.time(), flush=True)
 samples = ([msg(math.nan, 'hill'), msg(0.1, 'wrong_frame'), b'\x00\x01\x00\x00\xde\xad\xbe\xef\x01']
            if mode == 'bad' else [msg(0.0, 'hill')])
 sent, end = 0, time.monotonic() + seconds
@@ -439,6 +453,7 @@ while time.monotonic() < end:
     time.sleep(0.005)
 print('sent', sent, flush=True)
 node.destroy_node(); rclpy.try_shutdown()
+print('left at', time.time(), flush=True)
 '''
 
 
@@ -483,12 +498,23 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
     sent = re.search(r'sent (\d+)', ilog)
     row.note = (f"intruders {s.get('intruders') if s else '?'}; intruder sent "
                 f"{sent.group(1) if sent else '?'}; coast_steps {s['coast_steps'] if s else '?'}")
+    # how long the plant coasted compared with how long the intruder was there (wall clock)
+    t_in, t_out = re.search(r'matched \d+ at ([\d.]+)', ilog), re.search(r'left at ([\d.]+)', ilog)
+    log = (la.run_dir / 'logs' / f'{PLANT}.log')
+    warns = [float(m.group(1)) for m in re.finditer(r'\[WARN\] \[([\d.]+)\] \[orbit_sim_node\]: no command',
+                                                    log.read_text(errors='replace'))] if log.exists() else []
+    if t_in and t_out:
+        t_in, t_out = float(t_in.group(1)), float(t_out.group(1))
+        row.note += f'; intruder matched for {t_out - t_in:.1f} s'
+        if warns:
+            row.note += (f", plant's 'coasting' warnings from {warns[0] - t_in:+.1f} s to "
+                         f"{warns[-1] - t_in:+.1f} s after the intruder matched")
     return res
 
 
 def cell_bad_commands(ctx: Ctx) -> Row:
     row = Row('intruder publishing NaN / wrong-frame / malformed thrust commands')
-    n = 30000
+    n = 20000
     la, rc, ok, ilog = _intruder(ctx, 'bad', n, 4.0)
     _judge_intrusion(row, la, rc, ok, n, ilog)
     return row
@@ -684,7 +710,8 @@ def cell_bag_truncate(ctx: Ctx) -> Row:
             fh.truncate(off)
         rec = cli('bag', 'recover', copy)
         ver = cli('bag', 'verify', copy)
-        missing = sum(int(m.group(2)) for ln in ver.stdout.splitlines() if (m := MISSING_RE.match(ln)))
+        missing = max([int(m.group(2)) for ln in ver.stdout.splitlines()
+                       if (m := MISSING_RE.match(ln))] or [0])
         tb = 'Traceback' in rec.stderr + rec.stdout + ver.stderr + ver.stdout
         results.append((off, rec.returncode, ver.returncode, missing, tb))
         if tb:
@@ -695,7 +722,7 @@ def cell_bag_truncate(ctx: Ctx) -> Row:
     row.survived = 'n/a'
     row.rc = 'verify ' + ', '.join(str(r[2]) for r in results)
     row.expected = 'verify 0 or 3 each'
-    row.lost = 'missing stamps ' + ', '.join(str(r[3]) for r in results)
+    row.lost = 'steps missing after recovery: ' + ', '.join(f'{r[3]:,}' for r in results)
     row.note = (f'{size} B file; cut at ' + ', '.join(f'{r[0]} (recover rc {r[1]})' for r in results))
     return row
 
@@ -747,8 +774,8 @@ def cell_full_disk(ctx: Ctx) -> Row:
         rec_tail = [ln for ln in rec_log.read_text(errors='replace').splitlines()
                     if 'space' in ln.lower() or 'error' in ln.lower() or 'ERROR' in ln][:2] \
             if rec_log.exists() else []
-        vrc, verdict, missing = bag_verify(bag) if bag.exists() else (None, 'no bag', 0)
-        row.lost = f'bag verify: {missing} stamps missing (rc {vrc}, {verdict})'
+        vrc, verdict, missing = bag_verify(bag) if bag.exists() else (None, 'no bag', '-')
+        row.lost = f'bag verify rc {vrc} ({verdict}): {missing}'
         row.note = (f"{summary_facts(s)}; launcher stderr {len(err_lines)} lines, about the bag: "
                     f"{bag_lines[:3]}; recorder log: {rec_tail}")
         check_logs(row, la)

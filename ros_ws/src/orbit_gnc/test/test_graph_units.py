@@ -43,6 +43,6 @@ def test_node_command_lines(tmp_path):
     cmds = dict(node_commands(tmp_path / 'leo_mpc.yaml', sc, opts, tmp_path / 'r.json'))
     assert list(cmds) == ['mcap_recorder_node', 'orbit_mpc_node', 'orbit_sim_node']
     plant = ' '.join(cmds['orbit_sim_node'])
-    assert 'mode:=realtime' in plant and 'rate_factor:=10.0' in plant and 'wait_for_subscribers:=1' in plant
+    assert 'mode:=realtime' in plant and 'rate_factor:=10.0' in plant and 'record_node:=mcap_recorder_node' in plant
     assert 'use_sim_time:=true' in ' '.join(cmds['orbit_mpc_node'])
     assert f"output:={tmp_path / 'bag'}" in ' '.join(cmds['mcap_recorder_node'])
