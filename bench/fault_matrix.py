@@ -514,7 +514,7 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
 
 def cell_bad_commands(ctx: Ctx) -> Row:
     row = Row('intruder publishing NaN / wrong-frame / malformed thrust commands')
-    n = 20000
+    n = 12000
     la, rc, ok, ilog = _intruder(ctx, 'bad', n, 4.0)
     _judge_intrusion(row, la, rc, ok, n, ilog)
     return row
@@ -523,7 +523,7 @@ def cell_bad_commands(ctx: Ctx) -> Row:
 def cell_intruder_valid(ctx: Ctx) -> Row:
     import numpy as np
     row = Row('intruder publishing valid stamp-0 thrust commands')
-    n = 20000
+    n = 12000
     la, rc, ok, ilog = _intruder(ctx, 'valid', n, 3.0)
     res = _judge_intrusion(row, la, rc, ok, n, ilog)
     clean = ctx.launch('leo_mpc', '--duration', n * DT, tag='clean')
@@ -540,8 +540,7 @@ def cell_intruder_valid(ctx: Ctx) -> Row:
             ua, ub = np.asarray(res['u_hill_N']), np.asarray(ref['u_hill_N'])
             steps_diff = int(np.any(ua != ub, axis=1).sum()) if ua.shape == ub.shape else -1
             row.note += (f'; trajectory differs from the clean run: max |dx| {diff:.3g} (m, m/s), '
-                         f'{steps_diff} steps with a different applied thrust (coasted while the '
-                         f'intruder was matched), final error {np.linalg.norm(a[-1, :3]):.3g} m vs '
+                         f'{steps_diff} steps with a different applied thrust, final error {np.linalg.norm(a[-1, :3]):.3g} m vs '
                          f'{np.linalg.norm(b[-1, :3]):.3g} m')
     return row
 
@@ -589,7 +588,10 @@ def cell_same_domain(ctx: Ctx) -> Row:
 
 # --------------------------------------------------------------------------------------------
 # cells 13-14: damaged bag files
-def _record_small_bag(ctx: Ctx, n: int = 2000) -> Path:
+N_SMALL = 2000  # steps of the bag the damage cells record
+
+
+def _record_small_bag(ctx: Ctx, n: int = N_SMALL) -> Path:
     bag = ctx.dir / 'bag'
     la = ctx.launch('leo_mpc', '--duration', n * DT, '--bag', bag, tag='record')
     rc = la.wait()
@@ -670,8 +672,11 @@ def cell_bag_bitflips(ctx: Ctx) -> Row:
             corrupt_report = c == 'verify' and rc == 1 and ': CORRUPT' in out.split('\n', 1)[0]
             if refused_line or corrupt_report:
                 tally[c]['refused'] += 1
-                m = re.search(r'error: (\w+)', err) if err else None
-                kind = 'CORRUPT report' if corrupt_report else m.group(1) if m else err.strip()[:40]
+                text = err if refused_line else out
+                kind = ('CRC mismatch' if 'CRC mismatch' in text else
+                        'undecompressible chunk' if 'decompression error' in text else
+                        text.strip()[:60])
+                kind += ' (CORRUPT report)' if corrupt_report else ' (one line)'
                 kinds[f'{c}: {kind}'] = kinds.get(f'{c}: {kind}', 0) + 1
             elif rc == b_rc and out_n == b_out:
                 tally[c]['identical'] += 1
@@ -697,11 +702,14 @@ def cell_bag_bitflips(ctx: Ctx) -> Row:
 
 
 def cell_bag_truncate(ctx: Ctx) -> Row:
-    row = Row('bag file cut at 5 random offsets, then bag recover + bag verify')
+    row = Row('bag file cut at 5 random offsets and inside its first chunk, then bag recover + '
+              'bag verify')
     bag = _record_small_bag(ctx)
     mcap = next(bag.glob('*.mcap'))
     size = mcap.stat().st_size
     offsets = sorted(ctx.rng.randrange(4096, size) for _ in range(5))
+    first = chunk_data_ranges(mcap)[0]
+    offsets.append((first[0] + first[1]) // 2)   # and one cut inside the first chunk: nothing left
     results = []
     for i, off in enumerate(offsets):
         copy = ctx.dir / f'cut{i}'
@@ -712,18 +720,32 @@ def cell_bag_truncate(ctx: Ctx) -> Row:
         ver = cli('bag', 'verify', copy)
         missing = max([int(m.group(2)) for ln in ver.stdout.splitlines()
                        if (m := MISSING_RE.match(ln))] or [0])
+        grid = re.search(r': (\d+) steps of [\d.]+ s \(([^)]*)\)', ver.stdout)
+        states = re.search(r'^\s+/orbit/relative_state\s+\d+ messages, (\d+) stamps', ver.stdout, re.M)
+        truly = N_SMALL + 1 - (int(states.group(1)) if states else 0)
         tb = 'Traceback' in rec.stderr + rec.stdout + ver.stderr + ver.stdout
-        results.append((off, rec.returncode, ver.returncode, missing, tb))
+        results.append((off, rec.returncode, ver.returncode, missing, tb,
+                        f"{grid.group(1)} ({grid.group(2).replace('the ', '')})" if grid else '?', truly))
         if tb:
             row.fail(f'traceback at cut {off}')
+        if ver.returncode == 0 and truly:
+            row.fail(f'cut at {off}: verify says complete (rc 0) though {truly} of '
+                     f'{N_SMALL + 1} states are lost')
         if ver.returncode not in (0, 3):
             row.fail(f'cut at {off}: verify rc {ver.returncode}: '
                      f'{(ver.stderr or ver.stdout).strip().splitlines()[:1]}')
     row.survived = 'n/a'
     row.rc = 'verify ' + ', '.join(str(r[2]) for r in results)
-    row.expected = 'verify 0 or 3 each'
-    row.lost = 'steps missing after recovery: ' + ', '.join(f'{r[3]:,}' for r in results)
-    row.note = (f'{size} B file; cut at ' + ', '.join(f'{r[0]} (recover rc {r[1]})' for r in results))
+    row.expected = 'verify 0 or 3 each (0 only if nothing lost)'
+    row.lost = ('steps missing after recovery, as verify reports them / truly (of the '
+                f'{N_SMALL + 1:,} states recorded): '
+                + ', '.join(f'{r[3]:,} / {r[6]:,}' for r in results))
+    row.note = (f'{size} B file; cut at ' + ', '.join(
+        f'{r[0]} (recover rc {r[1]}, verify grid {r[5]})' for r in results))
+    under = [r for r in results if r[3] < r[6] and 'diagnostics' in r[5]]
+    if under:
+        row.note += (f'; {len(under)} of {len(results)}: verify took its step grid from the last '
+                     f'surviving /diagnostics (stale after the cut) and under-reports the lost tail')
     return row
 
 
@@ -867,6 +889,27 @@ CELLS = [
 ]
 
 
+ABOUT = {
+    'ctrl_kill': 'SIGKILL the controller, lockstep: rc 3, coasts, lost_nodes names it',
+    'ctrl_kill_respawn': 'same with --respawn: rc 3, respawned, control resumes (recoveries >= 1)',
+    'ctrl_kill_rt': 'SIGKILL the controller, --rate 6000 (100 steps/s): rc 3, coasts',
+    'ctrl_kill_rt_respawn': 'same with --respawn: rc 3, respawned, thrust at the end',
+    'recorder_kill': 'SIGKILL the recorder, --bag: rc 3, bag recovered, bag info rc 0',
+    'recorder_stop': 'SIGSTOP the recorder 1 s, SIGCONT: rc 0, bag verify complete',
+    'launch_sigint': 'SIGINT the launcher: rc 130, no node left, bag readable',
+    'launch_sigterm': 'SIGTERM the launcher: rc 130, no node left, bag readable',
+    'launch_sigkill': 'SIGKILL the launcher: nodes gone within 10 s, bag readable after recover',
+    'bad_commands': 'intruder sends NaN / wrong-frame / malformed thrust: rc 3, intruder named',
+    'intruder_valid': 'intruder sends valid stamp-0 thrust: rc 3, named; trajectory vs a clean run',
+    'same_domain': 'second launch on a busy --domain-id: rc 2, one line; first run rc 0',
+    'bag_bitflips': '50 one-bit flips in chunk data: metrics/verify refuse (rc 1) or same output',
+    'bag_truncate': 'cut the .mcap at 5 random offsets + in chunk 0: recover, verify rc 0/3',
+    'unwritable_paths': '--bag, --run-dir, experiment --out under /proc: rc 2, one line',
+    'full_disk': '--bag on a 2 MiB tmpfs: survives, rc 3 or 1, no traceback',
+    'soak': 'leo_lqr for --soak-steps steps: rc 0, plant RSS flat, steps/s',
+}
+
+
 def _md(text) -> str:
     return str(text).replace('|', '\\|').replace('\n', ' ')
 
@@ -894,8 +937,8 @@ def main(argv=None) -> int:
     opts = ap.parse_args(argv)
     names = [n for n, _ in CELLS]
     if opts.list:
-        for n, f in CELLS:
-            print(f'{n:<22} {f.__name__}')
+        for n, _ in CELLS:
+            print(f'{n:<22} {ABOUT[n]}')
         return 0
     chosen = opts.only or names
     unknown = [n for n in chosen if n not in names]

@@ -39,9 +39,13 @@ def test_attitude_node_answers_torque_in_body_frame(tmp_path):
             m.header.frame_id, m.child_frame_id = 'eci', 'body'
             half = math.radians(10.0) / 2
             fill_odometry_attitude(m, (0.0, math.sin(half), 0.0, math.cos(half)), (0.0, 0.0, 0.0), 60 * 10**9)
-            # Malformed bytes first: dropped and logged, the node keeps serving.
-            for junk in (b'', b'\x00\x01\x00\x00garbage', serialize_message(m)[:100]):
-                pub.publish(junk)
+            # Malformed bytes first, from a writer of their own: dropped and logged, the node
+            # keeps serving. (A reliable KEEP_ALL stream is in order per writer: an empty
+            # sample that the reader can never take would hold back later ones on that writer.)
+            junk_pub = obs.node.create_publisher(Odometry, '/orbit/attitude', 10)
+            assert obs.spin_until(lambda: junk_pub.get_subscription_count() >= 1, 60)
+            for junk in (b'\x00\x01\x00\x00garbage', serialize_message(m)[:100], b''):
+                junk_pub.publish(junk)
             # Resent until two answers are in; a resent state must get the same answer.
             assert obs.publish_until(pub, m, lambda: len(got) >= 2, 60), (tmp_path / 'att.log').read_text()
             c = got[0]
