@@ -65,16 +65,16 @@ def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
     assert rc == 3, err
     assert 'orbit_mpc_node killed by SIGKILL' in err and 'DEGRADED' in err
     assert summary['steps'] == 10000 and summary['status'] == 'degraded'
-    assert summary['lost_nodes'] == 'orbit_mpc_node' and summary['coast_steps'] > 0
+    assert summary['lost_nodes'] == 'orbit_mpc_node'
     r = load_result(run_dir / 'result.json')
     if respawn:
+        # The new controller may answer before the plant's command timeout: then no step coasts.
         assert 'orbit_mpc_node respawned' in err and summary['respawns'] >= 1
-        assert r['recoveries'] >= 1  # the new controller answered: control resumed
         assert summary['coast_steps'] < 10000
         last = np.asarray(r['u_hill_N'])[-100:]
         assert np.any(last != 0.0), 'no thrust after the respawn'
     else:
-        assert summary['respawns'] == 0
+        assert summary['respawns'] == 0 and summary['coast_steps'] > 0
         assert np.all(np.asarray(r['u_hill_N'])[-100:] == 0.0)  # coasting to the end
     _no_tracebacks(run_dir)
 
