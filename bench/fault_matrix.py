@@ -191,10 +191,20 @@ def one_line(text: str) -> bool:
 MISSING_RE = re.compile(r'^\s+(/\S+)\s+\d+ messages, .*?(\d+) missing\)\s*$')
 
 
-def bag_verify(bag: Path) -> tuple[int, str, str]:
-    """(rc, verdict, what is missing) of ``orbit-gnc bag verify BAG``."""
+def bag_verify(bag: Path, n_run: int | None = None) -> tuple[int, str, str]:
+    """(rc, verdict, what is missing) of ``orbit-gnc bag verify BAG``.
+
+    With ``n_run`` (the steps the plant ran) also the states truly absent from the bag:
+    verify takes its step grid from the last recorded /diagnostics, which can be stale.
+    """
     p = cli('bag', 'verify', bag)
-    return (p.returncode, *_verify_text(p.stdout, p.stderr))
+    verdict, missing = _verify_text(p.stdout, p.stderr)
+    if n_run is not None:
+        st = re.search(r'^\s+/orbit/relative_state\s+\d+ messages, (\d+) stamps', p.stdout, re.M)
+        grid = re.search(r': (\d+) steps of', p.stdout)
+        missing += (f'; truly {n_run + 1 - (int(st.group(1)) if st else 0):,} of {n_run + 1:,} '
+                    f"states absent (verify's grid: {grid.group(1) if grid else '?'} steps)")
+    return p.returncode, verdict, missing
 
 
 def _verify_text(stdout: str, stderr: str) -> tuple[str, str]:
@@ -320,7 +330,7 @@ def cell_recorder_kill(ctx: Ctx) -> Row:
     if not survived(s, n):
         row.fail('run did not complete')
     info = cli('bag', 'info', bag)
-    vrc, verdict, missing = bag_verify(bag)
+    vrc, verdict, missing = bag_verify(bag, n)
     row.lost = f'bag verify rc {vrc} ({verdict}): {missing}'
     if info.returncode != 0:
         row.fail(f'bag info rc {info.returncode}: {info.stderr.strip()[:100]}')
@@ -530,7 +540,8 @@ def cell_intruder_valid(ctx: Ctx) -> Row:
     crc = clean.wait()
     ref = load_result(clean.run_dir)
     if crc != 0 or ref is None:
-        row.fail(f'clean reference run failed (rc {crc})')
+        why = [ln for ln in clean.stderr.splitlines() if 'DEGRADED' in ln or 'failed' in ln]
+        row.fail(f'clean reference run failed (rc {crc}): {why[:1]}')
     elif res.get('x_hill') is not None:
         a, b = np.asarray(res['x_hill']), np.asarray(ref['x_hill'])
         if a.shape == b.shape and np.array_equal(a, b):
