@@ -79,7 +79,8 @@ def _write_synthetic(folder: Path, steps: int = STEPS) -> Path:
     diag = DiagnosticArray()
     diag.status = [DiagnosticStatus(name='orbit_sim_node: plant', values=[
         KeyValue(key='step', value=str(steps)), KeyValue(key='t_s', value=str(steps * DT_S)),
-        KeyValue(key='dt_s', value=str(DT_S)), KeyValue(key='n_steps', value=str(steps))])]
+        KeyValue(key='dt_s', value=str(DT_S)), KeyValue(key='n_steps', value=str(steps)),
+        KeyValue(key='run_state', value='complete')])]
     w.write(idx['/diagnostics'], T0_NS + (steps + 1) * 1_000_000, serialize_message(diag))
     w.close()
     return folder
@@ -430,3 +431,34 @@ def test_broken_pipe_in_process(synth, monkeypatch):
             raise io.UnsupportedOperation('fileno')
     monkeypatch.setattr(sys, 'stdout', Closed())
     assert cli_main.main(['bag', 'verify', str(synth)]) == cli_main.EXIT_BROKEN_PIPE
+
+
+def _stamp_s(data: bytes) -> float:
+    import struct
+    sec, nsec = struct.unpack_from('<iI', data, 4)
+    return sec + nsec * 1e-9
+
+
+def test_verify_record_cut_before_the_final_report(synth, tmp_path):
+    """A recorder killed mid-run: its last plant report is not final; N is what was planned."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from mcap.records import Message
+    from rclpy.serialization import serialize_message
+
+    diag = DiagnosticArray()
+    diag.status = [DiagnosticStatus(name='orbit_sim_node: plant', values=[
+        KeyValue(key='step', value='10'), KeyValue(key='dt_s', value=str(DT_S)),
+        KeyValue(key='n_steps', value=str(STEPS)), KeyValue(key='run_state', value='running')])]
+    late = Message(channel_id=0, sequence=0, log_time=T0_NS + 10**9, publish_time=T0_NS + 10**9,
+                   data=serialize_message(diag))
+    cut = rewrite(synth, tmp_path / 'cut',
+                  lambda t, m: t != '/diagnostics' and (t == '/rosout' or _stamp_s(m.data) <= 10 * DT_S),
+                  extra=[('/diagnostics', late)])
+    rep = verify_bag(cut)
+    assert not rep.complete and rep.exit_code == 3
+    # the stale report said step 10; the plan (its n_steps, the stored scenario) is longer
+    assert rep.n_steps >= STEPS and 'planned' in ' '.join(rep.notes)
+    # Nothing of the run at all (a file cut inside its first chunk, then recovered): not complete.
+    empty = rewrite(synth, tmp_path / 'empty', lambda t, m: False)
+    rep = verify_bag(empty)
+    assert not rep.complete and any('nothing of the run' in ln for ln in rep.lines), rep.format()

@@ -48,6 +48,8 @@ SCENARIO_RECORD = 'orbit_gnc_scenario'
 MAX_GAP_LINES = 10          # per topic; the rest is summed up in one line
 
 EXIT_COMPLETE, EXIT_CORRUPT, EXIT_INCOMPLETE = 0, 1, 3
+# The plant's ``run_state`` in its last report: only these say how many steps the run had.
+FINAL_RUN_STATES = ('complete', 'interrupted')
 
 
 def _stamp_ns(data: bytes) -> int | None:
@@ -405,6 +407,16 @@ def _check_steps(rep: VerifyReport, stamps: dict[str, list[int]], counts: dict[s
     if values is not None:
         n, dt = _grid_from_diagnostics(values, rep.notes)
         rep.grid_source = "the plant's last /diagnostics"
+        if n is not None and values.get('run_state') not in FINAL_RUN_STATES:
+            # Not the plant's final report (the record stops early: a killed recorder, a cut
+            # file): what it planned is the reference, not how far it had got.
+            planned = [n] + [int(values['n_steps'])] * values.get('n_steps', '').isdigit()
+            sn, _ = _grid_from_scenario(scenario, rep.path)
+            n_ref = max(planned + ([sn] if sn is not None else []))
+            if n_ref > n:
+                rep.notes.append(f"the bag has no final plant report (last: step {n}); checked "
+                                 f'against the {n_ref} planned steps')
+                n = n_ref
     if n is None or dt is None:
         sn, sdt = _grid_from_scenario(scenario, rep.path)
         if n is None and sn is not None:
@@ -418,6 +430,8 @@ def _check_steps(rep: VerifyReport, stamps: dict[str, list[int]], counts: dict[s
         dt = statistics.median(b - a for a, b in zip(state, state[1:])) / 1e9
         rep.grid_source = f'the median {STATE_TOPIC} stamp spacing'
     per_step = [t for t in sorted(counts) if t in PLANT_TOPICS or t in CONTROL_TOPICS]
+    if not counts.get(STATE_TOPIC):
+        rep.lines.append(f'no {STATE_TOPIC} message: nothing of the run was recorded')
     if dt is None or dt <= 0:
         rep.topics = [TopicCheck(t, topic_types.get(t, ''), 'other', counts[t])
                       for t in sorted(counts)]

@@ -20,6 +20,8 @@ from pathlib import Path
 # ephemeral range on Linux (REP/ROS docs: "choose 0-101").
 DOMAIN_RANGE = range(1, 102)
 LOCK_DIR = Path(tempfile.gettempdir()) / 'orbit_gnc_domains'
+# A 5 s participant lease instead of Fast DDS's 20 s: a dead node is dropped sooner (see the file).
+FASTDDS_PROFILE = Path(__file__).resolve().parent / 'fastdds_profile.xml'
 
 
 def rtps_unicast_port(domain_id: int, participant_id: int = 0) -> int:
@@ -89,6 +91,7 @@ def graph_environment(domain_id: int | None = None, base: dict | None = None):
         lease = pick_free_domain_id()
         env['ROS_DOMAIN_ID'] = str(lease.domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(FASTDDS_PROFILE))
     return env, lease
 
 

@@ -82,7 +82,11 @@ class Supervisor:
             self.event(self.startup_error)
             return True
         self.lost.add(node.name)
-        self.event(f'{node.name} {describe_exit(rc)} (log: {node.log_path}); the run goes on')
+        why = ''
+        if rc > 0:  # a node that ended itself says why in its last log line
+            last = self.group.tail(node.name, 1).strip()
+            why = f': {last}' if last else ''
+        self.event(f'{node.name} {describe_exit(rc)}{why} (log: {node.log_path}); the run goes on')
         n = self.restarts.get(node.name, 0)
         if node.name in self.respawnable and n < self.max_respawns:
             self.restarts[node.name] = n + 1

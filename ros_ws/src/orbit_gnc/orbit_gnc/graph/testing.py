@@ -12,9 +12,10 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from orbit_gnc.graph.domain import pick_free_domain_id
+from orbit_gnc.graph.domain import FASTDDS_PROFILE, pick_free_domain_id
 
-LOCALHOST_ENV = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'PYTHONUNBUFFERED': '1'}
+LOCALHOST_ENV = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'PYTHONUNBUFFERED': '1',
+                 'FASTRTPS_DEFAULT_PROFILES_FILE': str(FASTDDS_PROFILE)}
 
 
 @contextmanager

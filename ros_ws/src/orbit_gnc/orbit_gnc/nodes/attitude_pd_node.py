@@ -21,6 +21,7 @@ from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import topics as T
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
+from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
 from orbit_gnc.ros.spin import run
@@ -61,8 +62,8 @@ class AttitudePdNode(Node):
         self.steps = self.duplicates = 0
         self.skips = StateSkips(self.get_logger(), self.sc['simulation']['control_dt_s'])
         self.enc_cmd = wire.WrenchEncoder(T.FRAME_BODY)
-        self.pub = self.create_publisher(WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
-        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.pub = flow_publisher(self, WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
+        self.pub_diag = flow_publisher(self, diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self.sub = wire.subscribe(self, Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
         self.create_timer(1.0, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -22,6 +22,7 @@ from orbit_gnc.ros import wire
 from orbit_gnc.ros.geo_params import declare_geo_params, attitude_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
+from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
 
@@ -41,8 +42,8 @@ class GeoAttitudeAdapter:
         thrust = self.params.values['orbital_rate_thrust_term']
         self.pairer = StampPairer({'att', 'chaser'} | ({'ref', 'thrust'} if thrust else set()))
         self.enc_cmd = wire.WrenchEncoder(T.FRAME_BODY)
-        self.pub = node.create_publisher(WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
-        self.pub_diag = node.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.pub = flow_publisher(node, WrenchStamped, T.TORQUE_CMD, COMMAND_QOS)
+        self.pub_diag = flow_publisher(node, diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         wire.subscribe(node, Odometry, T.ATTITUDE, self._on_attitude, STATE_QOS)
         wire.subscribe(node, Odometry, T.CHASER_ECI, lambda m: self._offer(m, 'chaser', m.pv()),
                        STATE_QOS)

@@ -23,6 +23,7 @@ from orbit_gnc.ros import wire
 from orbit_gnc.ros.geo_params import declare_geo_params, position_specs
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import StartupParameterError
+from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
 
@@ -43,8 +44,8 @@ class GeoPositionAdapter:
         keys = {'x', 'ref'} | ({'att'} if self.law.needs_attitude else set())
         self.pairer = StampPairer(keys)
         self.enc_cmd = wire.WrenchEncoder(T.FRAME_LVLH)
-        self.pub = node.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
-        self.pub_diag = node.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.pub = flow_publisher(node, WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
+        self.pub_diag = flow_publisher(node, diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         wire.subscribe(node, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS)
         wire.subscribe(node, Odometry, T.REFERENCE_ECI, lambda m: self._offer(m, 'ref', m.pv()),
                        STATE_QOS)

@@ -48,6 +48,7 @@ from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
 )
 from rclpy.node import Node
+from rclpy.task import Future
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
 )
@@ -146,6 +147,8 @@ class McapRecorderNode(Node):
                                 scenario=_load_scenario_text(scenario) if scenario else None)
         self._recorded: dict[str, object] = {}
         self._closed = False
+        self.done_future = Future()  # completed only by a write failure (_fail)
+        self.exit_code = 0
         # Polled from main()'s spin loop, not a timer: rclpy 7.1.6's
         # EventsExecutor neither fires timers nor returns from spin() reliably
         # (measured here), while spin_once() slices work with both executors.
@@ -210,13 +213,24 @@ class McapRecorderNode(Node):
 
         def on_message(data: bytes, _index=index) -> None:
             # Hot path: raw CDR bytes straight into the current chunk.
-            write(_index, now_ns(), data)
+            try:
+                write(_index, now_ns(), data)
+            except OSError as exc:  # full disk, lost mount: stop recording, say so once
+                self._fail(exc)
 
         self._recorded[topic] = self.create_subscription(
             msg_class, topic, on_message, qos, raw=True)
         self.get_logger().info(f'subscribed to {topic} [{type_name}]')
 
     # -- shutdown ------------------------------------------------------------
+    def _fail(self, exc: OSError) -> None:
+        """A write failed: end the node (exit 1) with one line; the launcher reports it."""
+        if self.done_future.done():
+            return
+        self.exit_code = 1
+        print(f'mcap_recorder_node: cannot write {self.output}: {exc}', file=sys.stderr, flush=True)
+        self.done_future.set_result(None)
+
     def drain(self, executor, quiet_s: float = 0.3, max_s: float = 5.0) -> None:
         """After a stop request: take what DDS still holds until ``quiet_s`` passes without a message."""
         end = time.monotonic() + max_s
@@ -231,7 +245,13 @@ class McapRecorderNode(Node):
         if self._closed:
             return
         self._closed = True
-        self.writer.close()
+        try:
+            self.writer.close()
+        except OSError as exc:
+            print(f'mcap_recorder_node: cannot finish {self.output}: {exc} '
+                  f"(run 'orbit-gnc bag recover' once there is space)", file=sys.stderr, flush=True)
+            self.exit_code = 1
+            return
         counts = ', '.join(f'{t.name}: {n}' for t, n in zip(self.writer.topics,
                                                              self.writer.total_counts))
         print(f'[mcap_recorder_node] closed {self.output}: {self.writer.message_count} '

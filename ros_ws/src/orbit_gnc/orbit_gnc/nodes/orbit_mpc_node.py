@@ -35,6 +35,7 @@ from orbit_gnc.ros import topics as T
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.pairing import StampPairer
 from orbit_gnc.ros.params import ParamSpec, ParameterTable, StartupParameterError
+from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
 from orbit_gnc.ros.rebuild import rebuild_if_dirty
 from orbit_gnc.ros.spin import run
@@ -126,8 +127,8 @@ class OrbitMpcNode(Node):
         # Warm up before the state subscription exists: the plant starts stepping
         # once it sees it matched, and the first state must not wait on compilation.
         self._warm_up()
-        self.pub = self.create_publisher(WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
-        self.pub_diag = self.create_publisher(diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self.pub = flow_publisher(self, WrenchStamped, T.THRUST_CMD, COMMAND_QOS)
+        self.pub_diag = flow_publisher(self, diag.DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self.sub = wire.subscribe(self, Odometry, T.RELATIVE_STATE, self._on_state, STATE_QOS,
                                   on_malformed=self._on_malformed)
         self.create_timer(self.params.values['diagnostics_period_s'], self._publish_diagnostics,

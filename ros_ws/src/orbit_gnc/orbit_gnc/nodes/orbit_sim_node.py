@@ -195,6 +195,7 @@ class OrbitSimNode(Node):
         self.x_now = self._relative_state().tolist()
         self.traj = self._open_trajectory(p['result_path'])
         self.unacked_topics = []
+        self.run_state = 'running'
         self.warn_lost_logged = False
         self.coast_steps = 0
         self.started = False
@@ -346,7 +347,7 @@ class OrbitSimNode(Node):
                   'timeouts': self.gate.timeouts, 'recoveries': self.gate.recoveries,
                   'lost_controllers': ','.join(sorted(self.gate.lost)) or 'none',
                   'applied_thrust_N': ' '.join(f'{u:.6g}' for u in self.plant.last_applied_N),
-                  'dt_s': self.dt_s, 'n_steps': self.n_steps,
+                  'dt_s': self.dt_s, 'n_steps': self.n_steps, 'run_state': self.run_state,
                   'publish_waits': self.flow.waits, 'dropped_messages': self.flow.dropped,
                   'lost_nodes': ','.join(sorted(self.watch.lost)) or 'none',
                   **self.authority.values()}
@@ -510,6 +511,7 @@ class OrbitSimNode(Node):
         if self.started:
             # The final state t_N too (recorded; a controller's answer to it is ignored).
             self._publish_state()
+        self.run_state = 'complete'  # the final report: bag verify takes N from it
         self._publish_diagnostics()
         self._wait_acknowledged()
         self.trace.dump()
@@ -521,13 +523,18 @@ class OrbitSimNode(Node):
 
     def finish(self) -> None:
         """Stopped by a signal before the end: keep the trajectory so far and its summary."""
-        if self.done_future.done() or self.traj is None:
+        if self.done_future.done():
+            return
+        self.run_state = 'interrupted'
+        self._publish_diagnostics()
+        self._wait_acknowledged(budget_s=3.0)  # within the launcher's 5 s grace
+        if self.traj is None:
             return
         self.stepping_wall_s = self._now() - getattr(self, 'stepping_since_s', self._now())
         self.traj.close()
         self._write_result(self.params.values['result_path'])
 
-    def _wait_acknowledged(self) -> None:
+    def _wait_acknowledged(self, budget_s: float | None = None) -> None:
         """Let every reader acknowledge what was published before the process exits.
 
         Unacknowledged reliable samples die with the writer. Acks ride on the
@@ -535,7 +542,8 @@ class OrbitSimNode(Node):
         in all with a recorder (the record must be complete), 2 s without.
         """
         from rclpy.duration import Duration
-        budget_s = 10.0 if self.params.values['record_node'] else 2.0
+        if budget_s is None:
+            budget_s = 10.0 if self.params.values['record_node'] else 2.0
         deadline = self._now() + budget_s
         for pub in self._all_publishers():
             left = max(deadline - self._now(), 0.0)

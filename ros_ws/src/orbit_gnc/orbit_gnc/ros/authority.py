@@ -60,8 +60,7 @@ class CommandAuthority:
         writers = self.node.get_publishers_info_by_topic(topic)
         key = (expected, self.namespace)
         own = [w for w in writers if (w.node_name, w.node_namespace) == key]
-        others = {f'{w.node_namespace.rstrip("/")}/{w.node_name}' for w in writers
-                  if (w.node_name, w.node_namespace) != key}
+        others = {_writer_name(w) for w in writers if (w.node_name, w.node_namespace) != key}
         self.intruders[name] |= others
         self.trusted[name] = not others
         self.duplicates[name] = max(self.duplicates[name], len(own) - 1, 0)
@@ -77,6 +76,12 @@ class CommandAuthority:
     def values(self) -> dict:
         return {'intruders': ','.join(sorted(set().union(*self.intruders.values()))) or 'none',
                 'duplicate_sources': sum(self.duplicates.values())}
+
+
+def _writer_name(w) -> str:
+    if w.node_name == '_NODE_NAME_UNKNOWN_':  # rmw's placeholder before the node is discovered
+        return '(a node not yet named)'
+    return f'{w.node_namespace.rstrip("/")}/{w.node_name}'
 
 
 class NodeWatch:

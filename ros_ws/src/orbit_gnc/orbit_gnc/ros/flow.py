@@ -72,3 +72,10 @@ class FlowPublisher:
 
     def __getattr__(self, name):  # get_subscription_count, wait_for_all_acked, ...
         return getattr(self.pub, name)
+
+
+def flow_publisher(node, msg_type, topic: str, qos, flow: FlowControl | None = None) -> FlowPublisher:
+    """``node.create_publisher`` whose publish waits for slow readers (a controller's answer:
+    the lockstep plant waits for it anyway, so waiting is never worse than failing)."""
+    return FlowPublisher(node, node.create_publisher(msg_type, topic, qos),
+                         flow if flow is not None else FlowControl(blocking=True))
