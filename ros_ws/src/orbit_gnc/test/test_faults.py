@@ -177,7 +177,7 @@ def test_launch_refuses_a_domain_that_holds_a_graph(tmp_path):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 @pytest.mark.parametrize('moment', ['startup', 'midrun', 'end'])
 def test_signal_stops_everything_cleanly(tmp_path, sig, moment):
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S if moment != 'end' else 6000.0))
+    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(100 * LONG_S if moment != 'end' else 6000.0))
     log = run_dir / 'logs' / 'orbit_sim_node.log'
     if moment == 'startup':
         wait_until(lambda: log.exists(), 60)
@@ -187,7 +187,10 @@ def test_signal_stops_everything_cleanly(tmp_path, sig, moment):
         wait_until(lambda: proc.poll() is not None or (log.exists() and 'run complete' in log.read_text()), 120)
     proc.send_signal(sig)
     rc, _, err = _finish(proc)
-    assert rc in (130, 0, 3), err  # 0/3: the run had already ended
+    if moment == 'end':
+        assert rc in (130, 0), err  # 0: the run had already ended
+    else:
+        assert rc == 130, err  # a million steps: the signal, not the end, stopped it
     assert wait_until(lambda: not pids_with(str(run_dir)), 30), 'node processes left behind'
     _no_tracebacks(run_dir)
 

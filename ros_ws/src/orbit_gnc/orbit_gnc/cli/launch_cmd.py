@@ -73,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, on_term)
+    # A launcher started with SIGINT ignored (a background job of a non-interactive shell,
+    # nohup) would otherwise never stop its graph on SIGINT: the supervisor always honours it.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     def say(line):
         print(line, file=sys.stderr, flush=True)
