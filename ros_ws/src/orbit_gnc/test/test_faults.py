@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from orbit_gnc.ros.trajectory_log import load_result
 
 EXE = str(Path(sys.executable).parent / 'orbit-gnc')
 LONG_S = 600000.0  # 10,000 lockstep steps of 60 s
+INTRUSION_S = 2.0  # how long the stray publisher sends [s]
 
 
 def _launch(tmp_path, *args, run='run'):
@@ -115,7 +117,7 @@ def test_recorder_paused_loses_nothing(tmp_path):
     pid = _node_pid(run_dir, 'mcap_recorder_node')
     os.kill(pid, signal.SIGSTOP)
     try:
-        wait_until(lambda: False, 1.0)
+        time.sleep(1.0)  # the fault: the recorder paused for 1 s
     finally:
         os.kill(pid, signal.SIGCONT)
     rc, summary, err = _finish(proc)
@@ -143,8 +145,13 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
             msg.header.frame_id = 'hill'
             msg.wrench.force.x = -0.2
             assert obs.spin_until(lambda: pub.get_subscription_count() > 0, 60)
-            end = obs.spin_until(lambda: False, 0.0) or __import__('time').monotonic() + 2.0
-            obs.spin_until(lambda: (pub.publish(msg), __import__('time').monotonic() > end)[1], 30)
+            end = time.monotonic() + INTRUSION_S  # the fault's length, not a wait for an event
+
+            def intrude():
+                pub.publish(msg)
+                return time.monotonic() > end
+
+            obs.spin_until(intrude, 30)
         finally:
             obs.close()  # the intruder leaves; the run must finish under its own controller
         rc, summary, err = _finish(proc)
