@@ -13,6 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from orbit_gnc_core.geo import kernel as K
+from orbit_gnc_core.geo import layout as L
 from orbit_gnc_core.geo.scenario import load_geo_scenario
 from orbit_gnc_core.pso.objective import make_problem
 from orbit_gnc_core.pso.optimizer import pso_minimize
@@ -24,9 +25,9 @@ def solve_ivp_cost(prob, x):
 
     def f(t, y):
         out, _ = K.control_one(y, p, True)
-        return K.rhs_one(y, p, out[0:3], out[3:6], prob.mu, True)
+        return K.rhs_one(y, p, out[L.C_FORCE], out[L.C_TORQUE], prob.mu, True)
     sol = solve_ivp(f, (0.0, prob.duration_s), prob.y0, method='RK45', rtol=1e-9, atol=1e-6)
-    return float(np.linalg.norm(sol.y[0:3, -1]))
+    return float(np.linalg.norm(sol.y[L.S_RHO, -1]))
 
 
 def time_pyswarms_subset(prob, n_particles):

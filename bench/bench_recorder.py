@@ -125,7 +125,7 @@ def run_point(rate_hz: float, seconds: float, domain: int, workdir: Path) -> dic
         except subprocess.TimeoutExpired:
             rec.kill()
     sent = json.loads(pub.stdout.strip().splitlines()[-1])
-    from orbit_gnc.bag.bag_reader import open_bag
+    from orbit_gnc.bag.io.bag_reader import open_bag
     b = open_bag(bag)
     got = b.message_count
     size = sum(f.path.stat().st_size for f in b.files)

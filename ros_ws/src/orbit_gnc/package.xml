@@ -7,15 +7,23 @@
   <maintainer email="dev@orbit-gnc.invalid">orbit_gnc developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- every third-party module of setup.py's install_requires (checked by orbit_gnc_core's
+       test/test_dependencies.py) -->
   <exec_depend>orbit_gnc_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- pip-only: mcap (no rosdep key; pip install -r requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 

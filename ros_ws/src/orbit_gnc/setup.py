@@ -20,7 +20,13 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['setuptools', 'orbit_gnc_core', 'pyyaml'],
+    # Every third-party module the package imports, by distribution name (the core's
+    # test/test_dependencies.py checks the list against the imports); package.xml holds the same
+    # as rosdep keys. std_msgs is never imported: its Header definition is read from share/
+    # when a bag's schemas are written (bag/io/msg_definition.py).
+    install_requires=['setuptools', 'orbit_gnc_core', 'rclpy', 'builtin_interfaces', 'diagnostic_msgs',
+                      'geometry_msgs', 'nav_msgs', 'rcl_interfaces', 'rosgraph_msgs', 'std_msgs',
+                      'numpy', 'pyyaml', 'matplotlib', 'tqdm', 'mcap', 'rosbags'],
     zip_safe=True,
     maintainer='orbit_gnc developers',
     maintainer_email='dev@orbit-gnc.invalid',

@@ -7,10 +7,14 @@
   <maintainer email="dev@orbit-gnc.invalid">orbit_gnc developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- every third-party module of setup.py's install_requires (checked by test/test_dependencies.py) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-osqp-pip</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- pip-only: osqp, dask, distributed (no rosdep key; pip install -r requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -14,7 +14,11 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('orbit_gnc_core/config/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'osqp', 'pyyaml'],
+    # Every third-party module the package imports, by distribution name (test/test_dependencies.py
+    # checks the list against the imports); package.xml holds the same as rosdep keys.
+    # dask + distributed: only the PSO backend 'dask' (pso/backends.py) imports them.
+    install_requires=['setuptools', 'numpy', 'scipy', 'osqp', 'pyyaml', 'numba', 'matplotlib', 'tqdm',
+                      'dask', 'distributed'],
     zip_safe=True,
     maintainer='orbit_gnc developers',
     maintainer_email='dev@orbit-gnc.invalid',

@@ -16,8 +16,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from orbit_gnc.bag.bag_reader import open_bag
-from orbit_gnc.bag.series import extract_leo_series
+from orbit_gnc.bag.io.bag_reader import open_bag
+from orbit_gnc.analysis.series import extract_leo_series
 
 from test_bag_offline import read_all_readers
 from test_bag_support import cli_cmd, replay_until_complete, ros_env
@@ -43,7 +43,7 @@ def test_graph_bag_interop_and_metrics_equal_in_process(graph_bag):
     from orbit_gnc_core.leo.simulation import run_closed_loop
     from orbit_gnc_core.metrics import leo_metrics
     from orbit_gnc_core.scenario import load_scenario
-    from orbit_gnc.bag.bag_metrics import reference_period_s
+    from orbit_gnc.analysis.bag_metrics import reference_period_s
     counts = read_all_readers(graph_bag)
     assert counts['/orbit/relative_state'] == counts['/orbit/thrust_cmd'] >= DURATION_S / 60
     sc = load_scenario('leo_lqr')

@@ -21,13 +21,13 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from orbit_gnc.bag.bag_reader import open_bag
-from orbit_gnc.bag.errors import BagError
-from orbit_gnc.bag.mcap_bag_writer import BagWriter
-from orbit_gnc.bag.recovery import recover_bag
-from orbit_gnc.bag.topic_record import TopicRecord
-from orbit_gnc.bag.type_hash import type_hash
-from orbit_gnc.bag.verify import verify_bag
+from orbit_gnc.bag.io.bag_reader import open_bag
+from orbit_gnc.bag.io.errors import BagError
+from orbit_gnc.bag.io.mcap_bag_writer import BagWriter
+from orbit_gnc.bag.io.recovery import recover_bag
+from orbit_gnc.bag.io.topic_record import TopicRecord
+from orbit_gnc.bag.io.type_hash import type_hash
+from orbit_gnc.bag.io.verify import verify_bag
 
 EXE = str(Path(sys.executable).parent / 'orbit-gnc')
 QOS = [{'history': 'unknown', 'depth': 0, 'reliability': 'reliable', 'durability': 'volatile'}]
@@ -44,9 +44,11 @@ def _type_name(cls) -> str:
     return f'{cls.__module__.split(".")[0]}/msg/{cls.__name__}'
 
 
-def _write_synthetic(folder: Path, steps: int = STEPS) -> Path:
+def _write_synthetic(folder: Path, steps: int = STEPS, members=('',)) -> Path:
     """A lockstep-like LEO bag: 6 plant topics k = 0..N, 2 controller topics k = 0..N-1,
-    a final plant /diagnostics status (step, dt_s, n_steps), small chunks."""
+    a final plant /diagnostics status (step, dt_s, n_steps), small chunks. With
+    ``members`` (formation namespaces such as ``/sat1``), each ``/orbit/...`` topic once
+    per member, one /clock and /diagnostics."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import AccelStamped, WrenchStamped
     from nav_msgs.msg import Odometry
@@ -58,6 +60,9 @@ def _write_synthetic(folder: Path, steps: int = STEPS) -> Path:
               ('/orbit/disturbance_accel', AccelStamped), ('/clock', Clock),
               ('/orbit/thrust_cmd', WrenchStamped), ('/orbit/torque_cmd', WrenchStamped),
               ('/diagnostics', DiagnosticArray)]
+    topics = [(f'{ns}{t}' if t.startswith('/orbit/') else t, c)
+              for ns in members for t, c in topics if ns == members[0] or t.startswith('/orbit/')]
+    topics.sort(key=lambda tc: tc[0] == '/diagnostics')   # /diagnostics last, as written below
     w = BagWriter(folder, chunk_size_bytes=2500,
                   scenario={'name': 'leo_mpc', 'yaml': scenario_path('leo_mpc').read_text()})
     idx = {t: w.add_topic(TopicRecord(t, _type_name(c), QOS, type_hash(_type_name(c))))
@@ -197,6 +202,25 @@ def test_verify_graph_run_gap_in_commands(graph_bag, tmp_path):
     assert '/orbit/thrust_cmd: missing 3 stamps, t = 120 .. 240 s' in rep.lines, rep.format()
     res = _cli('verify', str(bad))
     assert res.returncode == 3 and '/orbit/thrust_cmd: missing 3 stamps' in res.stdout
+
+
+def test_verify_formation_members(tmp_path):
+    """Each member's /<ns>/orbit/... topics are checked on the plant's grid; one /clock."""
+    bag = _write_synthetic(tmp_path / 'f', members=('/sat1', '/sat2'))
+    rep = verify_bag(bag)
+    assert rep.complete and rep.exit_code == 0, rep.format()
+    by = {t.topic: t for t in rep.topics}
+    assert {'/sat1/orbit/relative_state', '/sat2/orbit/thrust_cmd', '/clock'} <= set(by)
+    assert by['/sat2/orbit/relative_state'].kind == 'plant'
+    assert by['/sat2/orbit/relative_state'].stamps == STEPS + 1
+    assert by['/sat1/orbit/thrust_cmd'].kind == 'control'
+    assert by['/sat1/orbit/thrust_cmd'].stamps == STEPS
+    assert '/orbit/relative_state' not in by
+    gap = rewrite(bag, tmp_path / 'g', keep=lambda topic, m: not (
+        topic == '/sat2/orbit/thrust_cmd' and (m.log_time - T0_NS) // 1_000_000 == 5))
+    rep = verify_bag(gap)
+    assert rep.exit_code == 3, rep.format()
+    assert rep.lines == ['/sat2/orbit/thrust_cmd: missing 1 stamp, t = 300 s']
 
 
 def test_verify_gaps_and_duplicates(synth, tmp_path):

@@ -16,8 +16,8 @@ import os
 import numpy as np
 import pytest
 
-from orbit_gnc.bag.bag_reader import open_bag
-from orbit_gnc.bag.series import extract_leo_series
+from orbit_gnc.bag.io.bag_reader import open_bag
+from orbit_gnc.analysis.series import extract_leo_series
 
 from test_bag_offline import _trajectory_bag
 from test_bag_support import replay_states_through_controller

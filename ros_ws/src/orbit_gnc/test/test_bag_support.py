@@ -106,8 +106,8 @@ def replay_states_through_controller(bag: Path, out: Path, domain_id: int, rate:
 
     Returns {stamp_ns: [Fx, Fy, Fz]} of the /orbit/thrust_cmd messages recorded.
     """
-    from orbit_gnc.bag.bag_reader import open_bag
-    from orbit_gnc.bag.decode import decode
+    from orbit_gnc.bag.io.bag_reader import open_bag
+    from orbit_gnc.bag.io.decode import decode
 
     env = ros_env(domain_id)
     ctrl = subprocess.Popen(mpc_node_cmd(f'scenario:={scenario}', f'controller:={controller}'), env=env,

@@ -58,7 +58,7 @@ def test_launch_with_bag_records_every_step(tmp_path):
     steps = 3000 // 60
     assert counts['/orbit/relative_state'] == steps + 1  # t_0 .. t_N
     assert counts['/orbit/thrust_cmd'] >= steps
-    for topic in ('/clock', '/orbit/chaser_eci', '/orbit/reference_eci', '/orbit/disturbance_accel',
-                  '/orbit/attitude'):
+    for topic in ('/clock', '/orbit/chaser_eci', '/orbit/reference_eci', '/orbit/disturbance_accel'):
         assert counts[topic] == steps + 1, topic
+    assert '/orbit/attitude' not in counts   # the LEO plant has no attitude model: no fake topic
     assert pids_with(str(tmp_path / 'run')) == []

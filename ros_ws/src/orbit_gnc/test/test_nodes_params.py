@@ -7,7 +7,7 @@ from nav_msgs.msg import Odometry
 
 from orbit_gnc.graph.testing import Observer, bin_path, graph_env, private_domain, start_node, stop
 from orbit_gnc.ros.conversions import fill_odometry_pv
-from orbit_gnc.ros.params import ParamSpec
+from orbit_gnc.ros.params import ParamSpec, descriptor
 from orbit_gnc.ros.qos import STATE_QOS
 
 
@@ -21,7 +21,7 @@ def test_param_spec_check_and_descriptor():
     s = ParamSpec('dt_s', 10.0, 'step [s]', lo=0.01, hi=600.0, read_only=True)
     assert s.check(10.0) is None and s.check(5) is None
     assert 'in [0.01, 600]' in s.check(-1.0)
-    d = s.descriptor()
+    d = descriptor(s)
     assert d.read_only and d.floating_point_range[0].to_value == 600.0 and d.description == 'step [s]'
     v = ParamSpec('q', [1.0, 1.0, 1.0], 'weights', lo=0.0, length=3)
     assert v.check([1.0, 2.0, 3.0]) is None and v.check([1.0, 2.0]) and v.check([-1.0, 0.0, 0.0])

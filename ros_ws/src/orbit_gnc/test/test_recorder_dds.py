@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 
-from orbit_gnc.bag.bag_reader import open_bag
-from orbit_gnc.bag.errors import BagError
-from orbit_gnc.bag.recovery import recover_bag
+from orbit_gnc.bag.io.bag_reader import open_bag
+from orbit_gnc.bag.io.errors import BagError
+from orbit_gnc.bag.io.recovery import recover_bag
 
 from test_bag_offline import read_all_readers
 from test_bag_support import cli_cmd, publisher_cmd, recorder_cmd, ros_env, stop
@@ -174,7 +174,7 @@ def test_play_clock_publishes_bag_time(recorded, tmp_path):
     finally:
         stop(rec, signal.SIGINT)
     assert res.returncode == 0, res.stderr
-    from orbit_gnc.bag.decode import decode
+    from orbit_gnc.bag.io.decode import decode
     a = open_bag(bag_a)
     clocks = [decode(m.data, m.type_name).clock for m in open_bag(bag_b).messages({'/clock'})]
     ns = [c.sec * 1_000_000_000 + c.nanosec for c in clocks]

@@ -70,7 +70,7 @@ def test_wrench_both_ways(frame):
 
 
 def test_big_endian_cdr_is_read():
-    from orbit_gnc.bag.decode import typestore
+    from orbit_gnc.bag.io.decode import typestore
 
     ts = typestore()
     Wrench = ts.types['geometry_msgs/msg/WrenchStamped']

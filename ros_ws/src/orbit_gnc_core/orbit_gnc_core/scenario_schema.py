@@ -19,6 +19,7 @@ horizons) stay where the objects are built (``validation.py`` helpers).
 from __future__ import annotations
 
 import difflib
+import re
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -153,6 +154,7 @@ def _opt(spec):
 
 
 # --- shared pieces -----------------------------------------------------------
+MISSION_FIELD = Str(doc='the mission folder that builds the plant and laws (orbit_gnc_core.missions)')
 ANGLE = Num('deg', -360.0, 360.0)
 POS = Num('', 0.0, lo_open=True)
 NONNEG = Num('', 0.0)
@@ -195,6 +197,7 @@ OSQP_SETTINGS = Map({
 
 LEO_SCHEMA = Map({
     'name': Str(required=False, doc='set by the loader to the file stem'),
+    'mission': MISSION_FIELD,
     'description': Str(required=False),
     'constants': Map({
         'mu_m3_s2': Num('m^3/s^2', 0.0, lo_open=True, required=False, doc='Earth gravitational parameter'),
@@ -277,6 +280,7 @@ _BOUND = Vec(2, Num('table unit', 0.0), doc='[min, max] of a gain, min < max')
 
 GEO_SCHEMA = Map({
     'name': Str(required=False),
+    'mission': MISSION_FIELD,
     'description': Str(required=False),
     'constants': Map({'mu_km3_s2': Num('km^3/s^2', 0.0, lo_open=True)}),
     'target_orbit': Map({
@@ -360,25 +364,61 @@ GEO_SCHEMA = Map({
     }, required=False),
 })
 
-SCHEMAS = {'leo': LEO_SCHEMA, 'geo': GEO_SCHEMA}
 _COMMON_TOP = {'name', 'description', 'constants', 'simulation'}
+NAME_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 
 
 def schema_kind(sc: dict) -> str:
-    """'geo' or 'leo': the schema whose own top-level keys ``sc`` shares most (ties: leo)."""
-    keys = set(sc)
-    geo = len(keys & (set(GEO_SCHEMA.fields) - _COMMON_TOP))
-    leo = len(keys & (set(LEO_SCHEMA.fields) - _COMMON_TOP))
-    return 'geo' if geo > leo else 'leo'
+    """The scenario's mission (``mission:``), e.g. 'leo' or 'geo'."""
+    return str(sc.get('mission', ''))
 
 
 def validate_scenario(sc: dict, name: str = 'scenario') -> None:
-    """Raise :class:`ScenarioError` (one line) for the first key of ``sc`` the schema refuses."""
+    """Raise :class:`ScenarioError` (one line) for the first key of ``sc`` the schema refuses.
+
+    ``mission:`` picks the schema (its mission's ``schema`` and ``check_scenario``);
+    with ``formation:``, every member (the scenario with the member's overrides) is
+    checked as a scenario of its own.
+    """
+    from .missions import available_missions, get_mission
+
     if not isinstance(sc, dict):
         raise ScenarioError(f'scenario {name}: top level must be a mapping, got {type(sc).__name__}')
-    kind = schema_kind(sc)
-    _check_map(SCHEMAS[kind], sc, '', name)
-    (_cross_geo if kind == 'geo' else _cross_leo)(sc, name)
+    mission = sc.get('mission')
+    if mission not in available_missions():
+        allowed = ', '.join(available_missions())
+        if mission is None:
+            raise ScenarioError(f"scenario {name}: missing key 'mission' (allowed {allowed})")
+        raise ScenarioError(f'scenario {name}: mission={_fmt(mission)} is invalid: unknown mission; '
+                            f'allowed {allowed}')
+    if 'formation' in sc:
+        _check_formation(sc, name)
+        return
+    m = get_mission(mission)
+    _check_map(m.schema, sc, '', name)
+    m.check_scenario(sc, name)
+
+
+def _check_formation(sc: dict, name: str) -> None:
+    from .scenario import deep_merge
+
+    entries = sc['formation']
+    if not isinstance(entries, list) or not entries or not all(isinstance(e, dict) for e in entries):
+        raise ScenarioError(f'scenario {name}: formation={_fmt(entries)} is invalid: allowed a '
+                            f'non-empty list of mappings, each with a name and its overrides')
+    seen = set()
+    base = {k: v for k, v in sc.items() if k != 'formation'}
+    for i, entry in enumerate(entries):
+        member = entry.get('name')
+        if not isinstance(member, str) or not NAME_RE.match(member) or member in seen:
+            raise ScenarioError(f'scenario {name}: formation[{i}].name={_fmt(member)} is invalid: '
+                                f'allowed a unique name of letters, digits and _ (a ROS namespace)')
+        seen.add(member)
+        if 'mission' in entry and entry['mission'] != sc['mission']:
+            raise ScenarioError(f"scenario {name}: formation[{i}].mission={_fmt(entry['mission'])} "
+                                f"is invalid: allowed {sc['mission']!r} (one mission per scenario)")
+        validate_scenario(deep_merge(base, {k: v for k, v in entry.items() if k != 'name'}),
+                          f'{name} (formation member {member})')
 
 
 # --- the walker --------------------------------------------------------------------
@@ -464,7 +504,8 @@ def _check_vec(spec: Vec, value, key: str, name: str) -> None:
 
 
 # --- checks across keys ------------------------------------------------------------
-def _cross_leo(sc: dict, name: str) -> None:
+def check_leo(sc: dict, name: str) -> None:
+    """Checks across keys of a LEO scenario (one line, the first problem)."""
     ctrl = sc['controller']
     kind = ctrl.get('kind', 'mpc')
     mpc = ctrl.get('mpc') or {}
@@ -489,7 +530,8 @@ def _cross_leo(sc: dict, name: str) -> None:
                                     f'allowed <= controller.mpc.output_max_m[{i}]={b!r}')
 
 
-def _cross_geo(sc: dict, name: str) -> None:
+def check_geo(sc: dict, name: str) -> None:
+    """Checks across keys of a GEO scenario (one line, the first problem)."""
     a_km, d_km = sc['target_orbit']['a_km'], sc['chaser']['delta_a_km']
     if not d_km < a_km:
         raise ScenarioError(f'scenario {name}: chaser.delta_a_km={d_km!r} is invalid: '

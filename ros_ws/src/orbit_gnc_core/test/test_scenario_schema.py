@@ -183,8 +183,28 @@ def test_unknown_scenario_is_a_value_error_too(tmp_path):
 
 
 def test_missing_required_key_named(tmp_path):
-    p = _write(tmp_path, 'description: nothing else\norbit: {altitude_m: 5.0e5}\n', 'partial.yaml')
+    p = _write(tmp_path, 'mission: leo\ndescription: nothing else\norbit: {altitude_m: 5.0e5}\n',
+               'partial.yaml')
     with pytest.raises(ScenarioError, match=r"missing key 'orbit\.inclination_deg' \(a number in deg"):
+        load_scenario(p)
+
+
+def test_mission_is_required_and_named(tmp_path):
+    p = _write(tmp_path, 'description: nothing else\n', 'nomission.yaml')
+    with pytest.raises(ScenarioError, match=r"missing key 'mission' \(allowed geo, leo\)"):
+        load_scenario(p)
+    p = _write(tmp_path, 'mission: lunar\n', 'badmission.yaml')
+    with pytest.raises(ScenarioError, match=r"mission='lunar' is invalid: unknown mission; allowed geo, leo"):
+        load_scenario(p)
+
+
+def test_formation_members_checked_each(tmp_path):
+    p = _write(tmp_path, 'extends: leo\nformation:\n  - {name: a}\n  - {name: b, controller: {kind: mpcc}}\n',
+               'form.yaml')
+    with pytest.raises(ScenarioError, match=r"formation member b.*controller.kind='mpcc'"):
+        load_scenario(p)
+    p = _write(tmp_path, 'extends: leo\nformation:\n  - {name: a}\n  - {name: a}\n', 'dup.yaml')
+    with pytest.raises(ScenarioError, match=r"formation\[1\]\.name='a' is invalid"):
         load_scenario(p)
 
 

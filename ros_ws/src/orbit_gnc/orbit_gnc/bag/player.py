@@ -48,9 +48,9 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
-from orbit_gnc.bag.bag_reader import Bag
-from orbit_gnc.bag.errors import BagError
-from orbit_gnc.bag.qos_yaml import DURABILITY, RELIABILITY, code_of, parse_profiles
+from orbit_gnc.bag.io.bag_reader import Bag
+from orbit_gnc.bag.io.errors import BagError
+from orbit_gnc.bag.io.qos_yaml import DURABILITY, RELIABILITY, code_of, parse_profiles
 
 # Keep-last depth of a best-effort topic (keep-all means nothing there).
 PLAY_DEPTH = 1000

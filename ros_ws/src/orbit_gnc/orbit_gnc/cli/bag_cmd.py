@@ -13,7 +13,7 @@ import sys
 
 
 def _open(path: str, allow_partial: bool = False):
-    from orbit_gnc.bag.bag_reader import open_bag
+    from orbit_gnc.bag.io.bag_reader import open_bag
     bag = open_bag(path, allow_partial=allow_partial)
     for line in bag.warnings:
         print(f'warning: {line}', file=sys.stderr)
@@ -21,7 +21,7 @@ def _open(path: str, allow_partial: bool = False):
 
 
 def _info(args) -> int:
-    from orbit_gnc.bag.bag_info import format_info
+    from orbit_gnc.analysis.bag_info import format_info
     print(format_info(_open(args.bag, allow_partial=True), with_sizes=not args.no_sizes))
     return 0
 
@@ -51,7 +51,7 @@ def _play(args) -> int:
 
 
 def _recover(args) -> int:
-    from orbit_gnc.bag.recovery import recover_bag
+    from orbit_gnc.bag.io.recovery import recover_bag
     rep = recover_bag(args.bag)
     for line in rep.notes:
         print(f'warning: {line}', file=sys.stderr)
@@ -65,7 +65,7 @@ def _recover(args) -> int:
 def _verify(args) -> int:
     from pathlib import Path
 
-    from orbit_gnc.bag.verify import verify_bag
+    from orbit_gnc.bag.io.verify import verify_bag
     if not Path(args.bag).exists():
         print(f'orbit-gnc bag verify: error: {args.bag}: no such file or folder', file=sys.stderr)
         return 2
@@ -75,10 +75,16 @@ def _verify(args) -> int:
 
 
 def _metrics(args) -> int:
-    from orbit_gnc.bag.bag_metrics import bag_metrics
-    m = bag_metrics(_open(args.bag), args.scenario)
+    """One spacecraft: ``key  value`` lines (JSON: the metric dict); several: a table
+    row per spacecraft (JSON: spacecraft name -> metric dict)."""
+    from orbit_gnc.analysis.bag_compare import spacecraft_table
+    from orbit_gnc.analysis.bag_metrics import as_result, bag_metrics_by_spacecraft
+    per = bag_metrics_by_spacecraft(_open(args.bag), args.scenario)
+    m = as_result(per)
     if args.json:
         print(json.dumps(m, indent=2, sort_keys=True))
+    elif len(per) > 1:
+        print(spacecraft_table(per))
     else:
         width = max(len(k) for k in m)
         for k in sorted(m):
@@ -87,42 +93,44 @@ def _metrics(args) -> int:
 
 
 def _plot(args) -> int:
-    from orbit_gnc.bag.bag_plot import plot_bag
-    from orbit_gnc.bag.bag_scenario import scenario_of
-    from orbit_gnc.bag.errors import BagError
+    from orbit_gnc.analysis.bag_metrics import member_scenarios
+    from orbit_gnc.analysis.bag_plot import plot_bag
+    from orbit_gnc.bag.io.bag_scenario import scenario_of
+    from orbit_gnc.bag.io.errors import BagError
     bag = _open(args.bag)
     try:
-        limit = scenario_of(bag, args.scenario)['thrusters']['max_force_N']
+        members = member_scenarios(bag, scenario_of(bag, args.scenario))
+        limits = {name: sc['thrusters']['max_force_N'] for name, sc in members.items()}
     except (BagError, KeyError):
-        limit = None
-    for path in plot_bag(bag, args.out, limit):
+        limits = None
+    for path in plot_bag(bag, args.out, limits):
         print(path)
     return 0
 
 
 def _export(args) -> int:
-    from orbit_gnc.bag.bag_export import export_csv
+    from orbit_gnc.analysis.bag_export import export_csv
     for path in export_csv(_open(args.bag), args.csv):
         print(path)
     return 0
 
 
 def _compare(args) -> int:
-    from orbit_gnc.bag.bag_compare import compare_table
-    from orbit_gnc.bag.bag_metrics import bag_metrics
-    a = bag_metrics(_open(args.a), args.scenario_a)
-    b = bag_metrics(_open(args.b), args.scenario_b)
+    from orbit_gnc.analysis.bag_compare import compare_by_spacecraft
+    from orbit_gnc.analysis.bag_metrics import as_result, bag_metrics_by_spacecraft
+    a = bag_metrics_by_spacecraft(_open(args.a), args.scenario_a)
+    b = bag_metrics_by_spacecraft(_open(args.b), args.scenario_b)
     if args.json:
-        print(json.dumps({'A': a, 'B': b}, indent=2, sort_keys=True))
+        print(json.dumps({'A': as_result(a), 'B': as_result(b)}, indent=2, sort_keys=True))
     else:
-        print(compare_table(f'A: {args.a}', a, f'B: {args.b}', b))
+        print(compare_by_spacecraft(f'A: {args.a}', a, f'B: {args.b}', b))
     return 0
 
 
 def _guarded(func):
     """Run ``func(args)``; print one-line errors instead of tracebacks."""
     def run(args) -> int:
-        from orbit_gnc.bag.errors import BagError
+        from orbit_gnc.bag.io.errors import BagError
         try:
             return func(args)
         except BagError as exc:
@@ -209,7 +217,8 @@ def register(subparsers) -> None:
              'exit 0 complete, 3 gaps, 1 corrupt, 2 bad argument')
     sp.add_argument('bag', help='bag folder or .mcap file')
 
-    sp = add('metrics', _metrics, 'LEO metrics (as experiment leo) from the recorded topics')
+    sp = add('metrics', _metrics, 'LEO metrics (as experiment leo) from the recorded topics, '
+             'per spacecraft (/orbit/... or /NS/orbit/...)')
     sp.add_argument('bag')
     sp.add_argument('--json', action='store_true')
     sp.add_argument('--scenario', help='scenario name/path if the bag does not store one')

@@ -98,33 +98,60 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        width = max(len(k) for k in summary)
-        for k, v in summary.items():
-            text = f'{v:.6g}' if isinstance(v, float) else str(v)
-            print(f'  {k:<{width}}  {text}')
+        _print_summary(summary)
     if res.degraded:
         say('run DEGRADED: ' + '; '.join(res.degraded))
     return res.returncode
 
 
+def _fmt(v) -> str:
+    return f'{v:.6g}' if isinstance(v, float) else 'n/a' if v is None else str(v)
+
+
+def _print_summary(summary: dict) -> None:
+    """Name-value lines; a formation's metrics as one table row per spacecraft."""
+    flat = {k: v for k, v in summary.items() if k != 'members'}
+    width = max(len(k) for k in flat)
+    for k, v in flat.items():
+        print(f'  {k:<{width}}  {_fmt(v)}')
+    members = summary.get('members')
+    if members:
+        cols = list(next(iter(members.values())))
+        print('  ' + 'spacecraft'.ljust(12) + ''.join(f'{c:>{max(12, len(c) + 2)}}' for c in cols))
+        for name, row in members.items():
+            print('  ' + name.ljust(12) + ''.join(f'{_fmt(row[c]):>{max(12, len(c) + 2)}}' for c in cols))
+
+
+def _final_error_m(result: dict) -> float:
+    x = result.get('x_hill', result.get('x_lvlh'))
+    return float(sum(v * v for v in x[-1][:3]) ** 0.5)
+
+
 def _summary(res, bag: str | None) -> dict:
     """The launch summary: the metrics and everything that went wrong, counted."""
-    from orbit_gnc.graph.bringup import metrics_of
+    from orbit_gnc.graph.bringup import members_metrics
 
     r = res.result
-    m = metrics_of(r, res.scenario)
-    x = r.get('x_hill', r.get('x_lvlh'))
+    per_member = members_metrics(r, res.scenario)
+    if list(per_member) == ['']:
+        m, members, final = per_member[''], None, _final_error_m(r)
+    else:
+        members = {name: {'final_position_error_m': _final_error_m(r['members'][name]), **mm}
+                   for name, mm in per_member.items()}
+        m, final = {}, max(row['final_position_error_m'] for row in members.values())
     dropped = r.get('dropped_messages', 0) + sum(
         int(c.get('rejected_unauthorized', 0)) for c in r.get('commands', {}).values())
     summary = {'scenario': res.scenario['name'], 'mode': r['mode'], 'steps': r['steps'],
                'status': 'degraded' if res.degraded else 'nominal',
-               'final_position_error_m': float(sum(v * v for v in x[-1][:3]) ** 0.5),
+               'final_position_error_m': final,
                'coast_steps': r['coast_steps'], 'controller_timeouts': r['timeouts'],
                'lost_nodes': ', '.join(res.lost_nodes) or 'none',
                'respawns': sum(res.restarts.values()),
                'dropped_messages': dropped, 'publish_waits': r.get('publish_waits', 0),
                'intruders': r.get('intruders', 'none'),
                **m, 'domain_id': res.domain_id}
+    if members:
+        summary['members'] = members
     if res.run_dir.exists():
         summary['trajectory'] = str(res.run_dir / 'result.json')
     if bag:

@@ -66,45 +66,18 @@ class RunResult:
     lost_nodes: list = field(default_factory=list)  # names of nodes that died mid-run
     restarts: dict = field(default_factory=dict)    # name -> respawn count
     degraded: list = field(default_factory=list)    # why the run is not nominal
-    verify: object = None                           # orbit_gnc.bag.verify.VerifyReport
+    verify: object = None                           # orbit_gnc.bag.io.verify.VerifyReport
 
 
 def prepare_scenario(opts: RunOptions) -> dict:
     """The scenario as the nodes and the in-process core will both see it."""
-    from orbit_gnc_core.scenario import deep_merge, load_scenario
+    from orbit_gnc_core.missions import mission_of
+    from orbit_gnc_core.scenario import load_scenario
 
-    from orbit_gnc.ros.startup import LEO_KEYS, is_geo
-
-    if is_geo(load_scenario(opts.scenario)):
-        return _prepare_geo(opts)
-    overrides = dict(opts.overrides)
-    if opts.duration_s is not None:
-        overrides = deep_merge(overrides, {'simulation': {'duration_s': float(opts.duration_s)}})
-    if opts.controller is not None:
-        overrides = deep_merge(overrides, {'controller': {'kind': opts.controller}})
-    sc = load_scenario(opts.scenario, overrides)
-    missing = [k for k in LEO_KEYS if k not in sc]
-    if missing:
-        raise ValueError(f'scenario {opts.scenario!r} is not a LEO scenario (lacks {missing}): '
-                         f'the node graph runs LEO scenarios (leo_mpc, leo_lqr) and geo_approach')
-    return sc
-
-
-def _prepare_geo(opts: RunOptions) -> dict:
-    """GEO: the scenario's ``graph`` case runs (``--duration`` sets its length)."""
-    from orbit_gnc_core.geo.case import resolve_case
-    from orbit_gnc_core.geo.scenario import load_geo_scenario
-    from orbit_gnc_core.scenario import deep_merge
-
-    if opts.controller not in (None, 'pd'):
-        raise ValueError(f'--controller={opts.controller} is invalid for {opts.scenario}: allowed pd '
-                         f'(the GEO approach flies the PD force law, eq 26-27)')
-    overrides = dict(opts.overrides)
-    if opts.duration_s is not None:
-        overrides = deep_merge(overrides, {'graph': {'duration_s': float(opts.duration_s)}})
-    sc = load_geo_scenario(opts.scenario, overrides)
-    resolve_case(sc)  # refuse a bad case before any process starts
-    return sc
+    base = load_scenario(opts.scenario)
+    overrides = mission_of(base).run_overrides(base, dict(opts.overrides), opts.duration_s,
+                                               opts.controller)
+    return load_scenario(opts.scenario, overrides)
 
 
 def _ros_args(params: dict) -> list[str]:
@@ -120,24 +93,31 @@ def _ros_args(params: dict) -> list[str]:
     return args
 
 
-def is_geo(sc: dict) -> bool:
-    from orbit_gnc.ros.startup import is_geo as _is_geo
-
-    return _is_geo(sc)
-
-
 def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) -> list:
-    """[(name, argv)] in start order: recorder, controllers, plant last."""
+    """[(name, argv)] in start order: recorder, controllers (one set per spacecraft), plant last.
+
+    A formation member's controllers run under its namespace (``-r __ns:=/sat1``), so their
+    relative topic names resolve to ``/sat1/orbit/...``; the plant (root namespace) publishes
+    each member's signals under ``sat1/orbit/...``.
+    """
+    from orbit_gnc_core.formation import members
+    from orbit_gnc_core.missions import mission_of
+
     common = {'scenario': str(sc_path)}
     cmds = []
     if opts.bag:
         cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag, 'scenario_yaml': str(sc_path)})))
-    ctrl = {**common, 'use_sim_time': True, **opts.controller_params}
     params_file = ['--params-file', opts.params_file] if opts.params_file else []
-    cmds.append((POSITION, [executable(POSITION)] + _ros_args(ctrl) + params_file))
-    if 'attitude' in sc or is_geo(sc):
-        att = {**common, 'use_sim_time': True, **opts.attitude_params}
-        cmds.append((ATTITUDE, [executable(ATTITUDE)] + _ros_args(att) + params_file))
+    for member, msc in members(sc):
+        ns = ['-r', f'__ns:=/{member}'] if member else []
+        roles = mission_of(msc).roles(msc)
+        if 'attitude' in msc and 'attitude' not in roles:
+            roles = (*roles, 'attitude')   # an attitude loop of its own (external attitude source)
+        for role, name, extra in (('position', POSITION, opts.controller_params),
+                                  ('attitude', ATTITUDE, opts.attitude_params)):
+            if role in roles:
+                args = _ros_args({**common, 'use_sim_time': True, **extra}) + ns + params_file
+                cmds.append((_qualified(name, member), [executable(name)] + args))
     plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
              'result_path': str(result_path), 'record_node': RECORDER if opts.bag else ''}
     if opts.rate is not None:
@@ -145,6 +125,11 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
     plant.update(opts.plant_params)
     cmds.append((PLANT, [executable(PLANT)] + _ros_args(plant)))
     return cmds
+
+
+def _qualified(name: str, member: str) -> str:
+    """The supervisor's name of a node: ``orbit_mpc_node`` or ``sat1/orbit_mpc_node``."""
+    return f'{member}/{name}' if member else name
 
 
 def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
@@ -179,10 +164,12 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
                 f"{' ...' if len(busy) > 6 else ''}: choose another --domain-id or leave it out "
                 f'(a free one is picked)')
     group = ProcessGroup(env, run_dir / 'logs')
-    sup = Supervisor(group, PLANT, respawnable={POSITION, ATTITUDE} if opts.respawn else set(),
+    commands = node_commands(sc_path, sc, opts, result_path)
+    controllers = [name for name, _ in commands if name not in (PLANT, RECORDER)]
+    sup = Supervisor(group, PLANT, respawnable=set(controllers) if opts.respawn else set(),
                      max_respawns=opts.max_respawns, on_event=on_event)
     try:
-        for name, argv in node_commands(sc_path, sc, opts, result_path):
+        for name, argv in commands:
             group.start(name, argv)
         if on_started is not None:
             on_started(group)
@@ -190,7 +177,7 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
     finally:
         # The plant first (if still running), the controllers, the recorder last so it keeps
         # the final samples.
-        codes = group.stop(order=[PLANT, POSITION, ATTITUDE, RECORDER])
+        codes = group.stop(order=[PLANT, *controllers, RECORDER])
         if lease is not None:
             lease.release()
     result = load_result(result_path) if result_path.exists() else None
@@ -205,20 +192,17 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
 
 
 def metrics_of(result: dict, sc: dict) -> dict:
-    """The core's metrics of a graph run's trajectory (LEO, or GEO with the kernel's definitions)."""
-    import numpy as np
+    """The mission's metrics of a graph run's trajectory (one spacecraft; see members_metrics)."""
+    from orbit_gnc_core.missions import mission_of
 
-    if is_geo(sc):
-        from orbit_gnc_core.geo.metrics import trajectory_metrics
+    return mission_of(sc).metrics(sc, result)
 
-        return trajectory_metrics(sc, result['params'], result['t_s'], result['states'],
-                                  result['u_lvlh_N'], result['torque_body_N_m'])
-    from orbit_gnc_core.constants import earth_constants
-    from orbit_gnc_core.metrics import leo_metrics
 
-    e = earth_constants(sc.get('constants'))
-    a = e.r_eq_m + float(sc['orbit']['altitude_m'])
-    period = 2.0 * np.pi * np.sqrt(a ** 3 / e.mu_m3_s2)
-    x = np.asarray(result['x_hill'])[:-1]  # samples at t_k, as run_closed_loop records
-    return leo_metrics(np.asarray(result['t_s'])[:-1], x, np.asarray(result['u_hill_N']),
-                       sc['spacecraft']['mass_kg'], sc['thrusters']['max_force_N'], period)
+def members_metrics(result: dict, sc: dict) -> dict:
+    """{member: metrics} of every spacecraft of a run ('' for a single one)."""
+    from orbit_gnc_core.formation import members
+    from orbit_gnc_core.missions import mission_of
+
+    if 'members' not in result:
+        return {'': metrics_of(result, sc)}
+    return {m: mission_of(msc).metrics(msc, result['members'][m]) for m, msc in members(sc)}

@@ -62,40 +62,21 @@ def _number(name: str, value, *, positive: bool = True) -> float:
 
 def check_scenario(opts) -> dict:
     """Load the scenario with the run's overrides through the core loader (schema-checked)."""
-    from orbit_gnc_core.scenario import deep_merge, load_scenario
-    from orbit_gnc_core.scenario_schema import schema_kind
+    from orbit_gnc_core.missions import mission_of
+    from orbit_gnc_core.scenario import load_scenario
 
     if opts.duration_s is not None:
         _number('--duration', opts.duration_s)
     try:
         base = load_scenario(opts.scenario)
-        geo = schema_kind(base) == 'geo'
-        overrides = dict(opts.overrides or {})
-        if geo:
-            if opts.controller not in (None, 'pd'):
-                raise InputError(f'--controller={opts.controller} is invalid for {opts.scenario}: allowed pd '
-                                 f'(the GEO approach flies the PD force law, eq 26-27)')
-            if opts.duration_s is not None:
-                overrides = deep_merge(overrides, {'graph': {'duration_s': float(opts.duration_s)}})
-            sc = load_scenario(opts.scenario, overrides or None)
-            from orbit_gnc_core.geo.case import resolve_case
-            from orbit_gnc_core.geo.scenario import validate
-
-            validate(sc)
-            case = resolve_case(sc)
-            if case['duration_s'] < float(sc['simulation']['dt_s']):
-                raise InputError(f"--duration={case['duration_s']:g} is invalid: allowed >= one step "
-                                 f"(simulation.dt_s={sc['simulation']['dt_s']:g} s)")
-        else:
-            if opts.duration_s is not None:
-                overrides = deep_merge(overrides, {'simulation': {'duration_s': float(opts.duration_s)}})
-            if opts.controller is not None:
-                overrides = deep_merge(overrides, {'controller': {'kind': opts.controller}})
-            sc = load_scenario(opts.scenario, overrides or None)
-            dt = float(sc['simulation']['control_dt_s'])
-            if float(sc['simulation']['duration_s']) < dt:
-                raise InputError(f"--duration={sc['simulation']['duration_s']:g} is invalid: allowed >= one "
-                                 f'control step (simulation.control_dt_s={dt:g} s)')
+        mission = mission_of(base)
+        overrides = mission.run_overrides(base, dict(opts.overrides or {}), opts.duration_s,
+                                          opts.controller)
+        sc = load_scenario(opts.scenario, overrides or None)
+        dt, length = mission.timing(sc, {})
+        if length < dt:
+            raise InputError(f'--duration={length:g} is invalid: allowed >= one control step '
+                             f'({dt:g} s)')
     except InputError:
         raise
     except (ValueError, FileNotFoundError) as exc:   # ScenarioError, ParameterError: one line
@@ -106,25 +87,26 @@ def check_scenario(opts) -> dict:
 # --- the parameter file -------------------------------------------------------------
 def _node_specs(sc: dict) -> dict:
     """{node name: {parameter name: ParamSpec}} as each node would declare them for ``sc``."""
-    from orbit_gnc_core.scenario_schema import schema_kind
+    from orbit_gnc_core.formation import members
+    from orbit_gnc_core.missions import mission_of
 
-    from orbit_gnc.nodes import attitude_pd_node, orbit_mpc_node, orbit_sim_node
+    from orbit_gnc.ros.params import ParamSpec
+    from orbit_gnc.ros.plant_params import plant_node_specs
 
-    if schema_kind(sc) == 'geo':
-        from orbit_gnc_core.geo.case import resolve_case
+    mission = mission_of(sc)
+    msc = members(sc)[0][1]
+    scenario = ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)
+    diag_period = ParamSpec('diagnostics_period_s', 1.0, '', lo=0.01, hi=3600.0, read_only=True)
 
-        from orbit_gnc.ros.geo_params import attitude_specs, position_specs
-        from orbit_gnc.ros.params import ParamSpec
+    def role_specs(role):
+        case_specs = mission.case_params(role, msc)
+        case = {c.name: c.default for c in case_specs}
+        return case_specs + mission.params(role, msc, case)
 
-        case = resolve_case(sc)
-        scenario = ParamSpec('scenario', sc['name'], 'scenario name or YAML path', read_only=True)
-        specs = {POSITION: [scenario, *position_specs(sc, case)],
-                 ATTITUDE: [scenario, *attitude_specs(sc, case)],
-                 PLANT: orbit_sim_node.param_specs(sc, case)}
-    else:
-        specs = {POSITION: orbit_mpc_node.param_specs(sc),
-                 ATTITUDE: attitude_pd_node.param_specs(sc),
-                 PLANT: orbit_sim_node.param_specs(sc)}
+    specs = {POSITION: [scenario, diag_period, *role_specs('position')],
+             ATTITUDE: [scenario, diag_period, *role_specs('attitude')],
+             PLANT: [scenario, *plant_node_specs(*mission.timing(msc, {}), mission.roles(msc))]
+             + role_specs('plant')}
     return {node: {s.name: s for s in lst} for node, lst in specs.items()}
 
 
@@ -219,25 +201,15 @@ def _check_param(opt, node_key, node, targets, specs, sc, name, value) -> None:
         reason = specs[t][name].check(value)
         if reason is not None:
             raise InputError(f'{where}={value!r} is invalid: {reason}')
-    if case_param:
-        from orbit_gnc_core.geo.case import resolve_case
-
-        key = {'law': 'attitude_control'}.get(name, name)
-        try:
-            resolve_case(sc, {key: value})
-        except ValueError as exc:
-            raise InputError(f"{where}={value!r} is invalid: {str(exc).split('is invalid: ', 1)[-1]}") from None
 
 
 def _case_param(sc: dict, name: str) -> bool:
-    """GEO nodes also read the case keys (``-p coupling:=paper``) before declaring."""
-    from orbit_gnc_core.scenario_schema import schema_kind
+    """A case key of the mission (``-p coupling:=paper``): it chooses other defaults."""
+    from orbit_gnc_core.missions import mission_of
 
-    if schema_kind(sc) != 'geo':
-        return False
-    from orbit_gnc.ros.geo_params import CASE_PARAMS
-
-    return name in (*CASE_PARAMS, 'law')
+    mission = mission_of(sc)
+    return any(name == s.name for role in ('plant', 'position', 'attitude')
+               for s in mission.case_params(role, sc))
 
 
 # --- command-line numbers (shared by experiment, tune, campaign) -------------------------

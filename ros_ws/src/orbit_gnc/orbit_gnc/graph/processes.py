@@ -51,7 +51,7 @@ class ProcessGroup:
 
     def start(self, name: str, argv: list) -> NodeProcess:
         self.log_dir.mkdir(parents=True, exist_ok=True)
-        log_path = self.log_dir / f'{name}.log'
+        log_path = self.log_dir / f"{name.replace('/', '.')}.log"
         log = open(log_path, 'wb')
         proc = subprocess.Popen(argv, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, start_new_session=True,

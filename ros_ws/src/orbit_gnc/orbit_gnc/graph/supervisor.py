@@ -97,9 +97,9 @@ class Supervisor:
 
 def finish_record(bag: str, recorder_died: bool, event) -> object:
     """Recover a bag whose recorder died, then verify it; returns the VerifyReport (or None)."""
-    from orbit_gnc.bag.errors import BagError
-    from orbit_gnc.bag.recovery import recover_bag
-    from orbit_gnc.bag.verify import verify_bag
+    from orbit_gnc.bag.io.errors import BagError
+    from orbit_gnc.bag.io.recovery import recover_bag
+    from orbit_gnc.bag.io.verify import verify_bag
 
     try:
         if recorder_died:

@@ -66,12 +66,13 @@ def wait_until(predicate, timeout_s: float = 60.0, poll_s: float = 0.05):
     return predicate()
 
 
-def start_node(exe: str, params: dict, env: dict, log_path) -> subprocess.Popen:
-    """Start one node process with ``-p`` parameters (its output to ``log_path``)."""
+def start_node(exe: str, params: dict, env: dict, log_path, extra_args=()) -> subprocess.Popen:
+    """Start one node process with ``-p`` parameters (its output to ``log_path``);
+    ``extra_args`` follow them (e.g. ``['-r', '__ns:=/sat1']``)."""
     from orbit_gnc.graph.bringup import _ros_args
 
     log = open(log_path, 'wb')
-    proc = subprocess.Popen([bin_path(exe)] + _ros_args(params), env=env, stdout=log,
+    proc = subprocess.Popen([bin_path(exe)] + _ros_args(params) + list(extra_args), env=env, stdout=log,
                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
     log.close()
     return proc

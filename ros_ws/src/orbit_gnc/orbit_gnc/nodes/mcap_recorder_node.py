@@ -53,11 +53,11 @@ from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
 )
 
-from orbit_gnc.bag.errors import BagError
-from orbit_gnc.bag.mcap_bag_writer import COMPRESSIONS, BagWriter
-from orbit_gnc.bag.qos_yaml import profile_to_dict
-from orbit_gnc.bag.topic_record import TopicRecord
-from orbit_gnc.bag.type_hash import type_hash
+from orbit_gnc.bag.io.errors import BagError
+from orbit_gnc.bag.io.mcap_bag_writer import COMPRESSIONS, BagWriter
+from orbit_gnc.bag.io.qos_yaml import profile_to_dict
+from orbit_gnc.bag.io.topic_record import TopicRecord
+from orbit_gnc.bag.io.type_hash import type_hash
 from orbit_gnc.ros.spin import run
 
 MAX_INT = 2**62

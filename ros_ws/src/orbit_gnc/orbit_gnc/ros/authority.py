@@ -30,7 +30,7 @@ class CommandAuthority:
     Parameters
     ----------
     node : the plant node (graph queries)
-    sources : {controller name: (topic, subscription, expected source node name)}
+    sources : {controller name: (topic, subscription, expected node name, its namespace)}
     """
 
     def __init__(self, node, sources: dict):
@@ -48,17 +48,17 @@ class CommandAuthority:
         Cheap when nothing changed (one matched-writer count, ~4 us); the
         graph is consulted only when that count moves.
         """
-        _, sub, _ = self.sources[name]
+        sub = self.sources[name][1]
         count = sub.get_publisher_count()
         if count != self._count[name]:
             self.refresh(name, count)
         return self.trusted[name]
 
     def refresh(self, name: str, count: int | None = None) -> None:
-        topic, sub, expected = self.sources[name]
+        topic, sub, expected, namespace = self.sources[name]
         self._count[name] = sub.get_publisher_count() if count is None else count
         writers = self.node.get_publishers_info_by_topic(topic)
-        key = (expected, self.namespace)
+        key = (expected, namespace)
         own = [w for w in writers if (w.node_name, w.node_namespace) == key]
         others = {_writer_name(w) for w in writers if (w.node_name, w.node_namespace) != key}
         self.intruders[name] |= others
@@ -85,12 +85,12 @@ def _writer_name(w) -> str:
 
 
 class NodeWatch:
-    """Expected nodes seen in the graph; those that disappeared after being seen are lost."""
+    """Expected nodes (name, namespace) seen in the graph; those that disappeared after being
+    seen are lost."""
 
     def __init__(self, node, names, period_s: float = 0.5):
         self.node = node
-        self.names = [n for n in names if n]
-        self.namespace = node.get_namespace()
+        self.names = [tuple(n) for n in names if n[0]]
         self.period_s = period_s
         self.seen: set[str] = set()
         self.lost: set[str] = set()
@@ -105,7 +105,7 @@ class NodeWatch:
         self._next = now_s + self.period_s
         if not self.names:
             return True
-        present = {n for n, ns in self.node.get_node_names_and_namespaces() if ns == self.namespace}
+        present = set(self.node.get_node_names_and_namespaces())
         for name in self.names:
             if name in present:
                 self.seen.add(name)

@@ -15,7 +15,6 @@ from typing import Any, Callable, Sequence
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
-from rclpy.parameter import Parameter
 
 _TYPES = {
     float: ParameterType.PARAMETER_DOUBLE,
@@ -31,92 +30,46 @@ class StartupParameterError(SystemExit):
     """Raised for an invalid start-up value; its message is the one line to print."""
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One parameter: name, default (its type fixes the ROS type), description.
+from orbit_gnc_core.params import ParamSpec  # noqa: E402  (re-exported: the nodes' specs)
 
-    ``lo``/``hi`` give an inclusive numeric range (also applied per element of
-    a double array); ``choices`` a set of allowed strings; ``length`` a fixed
-    array length; ``read_only`` forbids run-time changes.
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    """The ROS parameter descriptor of ``spec`` (description, type, range, read-only)."""
+    d = ParameterDescriptor(
+        name=spec.name, type=_TYPES[spec.type_key],
+        description=spec.description, read_only=spec.read_only)
+    d.additional_constraints = spec.allowed()
+    # ROS ranges apply to scalar parameters only (rcl rejects them on arrays).
+    if spec.type_key is float and spec.lo is not None and spec.hi is not None:
+        d.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.lo), to_value=float(spec.hi), step=0.0)]
+    elif spec.type_key is int and spec.lo is not None and spec.hi is not None:
+        d.integer_range = [IntegerRange(
+            from_value=int(spec.lo), to_value=int(spec.hi), step=1)]
+    return d
+
+
+def given_value(node, name: str):
+    """The value given to ``node`` for ``name`` (``-p name:=v``, ``--params-file``), or None.
+
+    Read through the public API: declared once with dynamic typing (so a value of any
+    type is taken, and checked by us with a one-line message rather than refused by
+    rclpy with a traceback), then undeclared so that the caller declares it properly.
     """
+    param = node.declare_parameter(name, None, ParameterDescriptor(dynamic_typing=True))
+    value = param.value
+    node.undeclare_parameter(name)
+    return None if value is None else _plain(value)
 
-    name: str
-    default: Any
-    description: str
-    lo: float | None = None
-    hi: float | None = None
-    choices: Sequence[str] | None = None
-    length: int | None = None
-    read_only: bool = False
-    kind: Any = None  # float|int|bool|str|'double[]'|'string[]'; None: from default
 
-    @property
-    def type_key(self):
-        if self.kind is not None:
-            return self.kind
-        if isinstance(self.default, bool):
-            return bool
-        if isinstance(self.default, (list, tuple)):
-            return 'string[]' if self.default and isinstance(self.default[0], str) else 'double[]'
-        return type(self.default)
-
-    def allowed(self) -> str:
-        """Human-readable description of the allowed values."""
-        parts = []
-        if self.choices is not None:
-            parts.append(f'one of {list(self.choices)}')
-        if self.lo is not None or self.hi is not None:
-            lo = '-inf' if self.lo is None else f'{self.lo:g}'
-            hi = 'inf' if self.hi is None else f'{self.hi:g}'
-            parts.append(f'in [{lo}, {hi}]')
-        if self.length is not None:
-            parts.append(f'{self.length} values')
-        t = self.type_key
-        ros_names = {float: 'double', int: 'integer', bool: 'bool', str: 'string'}
-        parts.append(f'type {ros_names.get(t, t)}')
-        return ', '.join(parts)
-
-    def descriptor(self) -> ParameterDescriptor:
-        d = ParameterDescriptor(
-            name=self.name, type=_TYPES[self.type_key],
-            description=self.description, read_only=self.read_only)
-        d.additional_constraints = self.allowed()
-        # ROS ranges apply to scalar parameters only (rcl rejects them on arrays).
-        if self.type_key is float and self.lo is not None and self.hi is not None:
-            d.floating_point_range = [FloatingPointRange(
-                from_value=float(self.lo), to_value=float(self.hi), step=0.0)]
-        elif self.type_key is int and self.lo is not None and self.hi is not None:
-            d.integer_range = [IntegerRange(
-                from_value=int(self.lo), to_value=int(self.hi), step=1)]
-        return d
-
-    def check(self, value) -> str | None:
-        """Return None if ``value`` is allowed, else the reason (no parameter name)."""
-        t = self.type_key
-        if t is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        ok_type = {
-            float: lambda v: isinstance(v, float),
-            int: lambda v: isinstance(v, int) and not isinstance(v, bool),
-            bool: lambda v: isinstance(v, bool),
-            str: lambda v: isinstance(v, str),
-            'double[]': lambda v: isinstance(v, (list, tuple)) and all(
-                isinstance(x, (float, int)) and not isinstance(x, bool) for x in v),
-            'string[]': lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v),
-        }[t](value)
-        if not ok_type:
-            return f'allowed: {self.allowed()}'
-        items = list(value) if isinstance(value, (list, tuple)) else [value]
-        if self.length is not None and len(items) != self.length:
-            return f'allowed: {self.allowed()}'
-        if self.choices is not None and any(x not in self.choices for x in items):
-            return f'allowed: {self.allowed()}'
-        if t in (float, int, 'double[]'):
-            for x in items:
-                if x != x or (self.lo is not None and x < self.lo) or (
-                        self.hi is not None and x > self.hi):
-                    return f'allowed: {self.allowed()}'
-        return None
+def _coerce(spec: ParamSpec, value):
+    """``-p x:=10`` arrives as an integer: accept it for a double (and in double arrays)."""
+    if spec.type_key is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if spec.type_key == 'double[]' and isinstance(value, list) and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in value):
+        return [float(x) for x in value]
+    return value
 
 
 def _plain(value):
@@ -144,7 +97,10 @@ class ParameterTable:
     on_change: Callable[[str, Any], None] | None = None
     values: dict = field(default_factory=dict)
 
-    def declare(self, defaults: dict | None = None) -> dict:
+    given: set = field(default_factory=set)   # names given at start (-p, --params-file)
+    _callback: bool = False
+
+    def declare(self, defaults: dict | None = None, specs=None) -> dict:
         """Declare all specs (``defaults`` overrides spec defaults, e.g. from the
         scenario file), validating the start-up values; returns ``values``.
 
@@ -152,31 +108,29 @@ class ParameterTable:
         """
         defaults = defaults or {}
         node_name = self.node.get_name()
-        overrides = self.node._parameter_overrides  # rclpy keeps -p/--params-file here
-        for spec in self.specs:
+        if specs is None:
+            specs = self.specs
+        for spec in specs:
             default = defaults.get(spec.name, spec.default)
             if spec.type_key is float and isinstance(default, int) and not isinstance(default, bool):
                 default = float(default)
             if spec.type_key == 'double[]':
                 default = [float(x) for x in default]
-            given = overrides.get(spec.name)
-            value = default if given is None else _plain(given.value)
-            # `-p x:=10` arrives as an integer; accept it for a double parameter
-            # instead of failing on the ROS type check.
-            if given is not None and spec.type_key is float and isinstance(value, int) \
-                    and not isinstance(value, bool):
-                value = float(value)
-                overrides[spec.name] = Parameter(spec.name, value=value)
-            if given is not None and spec.type_key == 'double[]' and isinstance(value, (list, tuple)):
-                value = [float(x) for x in value]
-                overrides[spec.name] = Parameter(spec.name, value=value)
+            given = given_value(self.node, spec.name)
+            value = default if given is None else _coerce(spec, given)
+            if given is not None:
+                self.given.add(spec.name)
             reason = spec.check(value)
             if reason is not None:
                 raise StartupParameterError(
                     f'{node_name}: parameter {spec.name}={_fmt(value)} is invalid: {reason}')
-            self.values[spec.name] = self.node.declare_parameter(
-                spec.name, default, spec.descriptor()).value
-        self.node.add_on_set_parameters_callback(self._on_set)
+            self.values[spec.name] = _plain(self.node.declare_parameter(
+                spec.name, value, descriptor(spec), ignore_override=True).value)
+        if specs is not self.specs:  # more parameters, after the first (their defaults depend on them)
+            self.specs = [*self.specs, *specs]
+        if not self._callback:
+            self.node.add_on_set_parameters_callback(self._on_set)
+            self._callback = True
         return self.values
 
     def _on_set(self, params) -> SetParametersResult:

@@ -68,6 +68,12 @@ def load_result(path: str | Path) -> dict:
     """``result.json`` with its trajectory: t_s (N+1), states (N+1, 6), commands (N, 3), ..."""
     path = Path(path)
     result = json.loads(path.read_text(encoding='utf-8'))
+    for member, layout in result.get('members', {}).items():   # a formation: each spacecraft
+        result['members'][member] = _load_layout(path, {**layout, 'mode': result.get('mode')})
+    return _load_layout(path, result)
+
+
+def _load_layout(path: Path, result: dict) -> dict:
     if 'trajectory_file' not in result:
         return result
     cols = read_rows(path.parent / result['trajectory_file'], result['trajectory_blocks'])

@@ -46,19 +46,19 @@ class AttitudePdController:
     def __init__(self, kp_torque_Nm_per_rad, kd_torque_Nms_per_rad, torque_max_N_m: float = math.inf,
                  law: str = 'euler321', mass_kg: float = 1.0, orbital_rate_thrust_term: bool = True,
                  euler_warn_deg: float = 85.0):
-        from ..geo import kernel as K
+        from ..geo import layout as L
 
         kp = require_gains('kp_torque_Nm_per_rad', kp_torque_Nm_per_rad)
         kd = require_gains('kd_torque_Nms_per_rad', kd_torque_Nms_per_rad)
         if not torque_max_N_m > 0:
             raise ParameterError(f'torque_max_N_m={torque_max_N_m!r} is invalid: must be > 0')
         self.law = require_choice('law', law, LAWS)
-        self.p = np.zeros(K.P_COLS)
-        self.p[6:9] = kp
-        self.p[9:12] = kd
-        self.p[15] = require_positive('mass_kg', mass_kg)
-        self.p[20] = {'off': 0.0, 'euler321': 1.0, 'quaternion': 2.0}[law]
-        self.p[22] = float(torque_max_N_m)
+        self.p = np.zeros(L.P_COLS)
+        self.p[L.P_KP_TORQUE] = kp
+        self.p[L.P_KD_TORQUE] = kd
+        self.p[L.P_MASS] = require_positive('mass_kg', mass_kg)
+        self.p[L.P_ATT_LAW] = L.ATTITUDE_CODES[law]
+        self.p[L.P_TORQUE_MAX] = float(torque_max_N_m)
         self.orbital_rate_thrust_term = bool(orbital_rate_thrust_term)
         self.euler_warn_rad = math.radians(euler_warn_deg)
 
@@ -83,18 +83,19 @@ class AttitudePdController:
         target's ECI state to rotate it) enters omega_RI when ``orbital_rate_thrust_term``.
         """
         from ..geo import kernel as K
+        from ..geo import layout as L
         from ..geo.orbit import lvlh_vector_to_eci
 
-        y = np.zeros(K.N_STATE)
-        y[6:9] = r_chaser_eci_m        # rho = 0: the kernel's R_C = R_T - rho is the chaser
-        y[9:12] = v_chaser_eci_m_s
-        y[12:16] = q_body_eci_xyzw
-        y[16:19] = omega_body_rad_s
+        y = np.zeros(L.N_STATE)
+        y[L.S_R_T] = r_chaser_eci_m    # rho = 0: the kernel's R_C = R_T - rho is the chaser
+        y[L.S_V_T] = v_chaser_eci_m_s
+        y[L.S_Q] = q_body_eci_xyzw
+        y[L.S_OMEGA] = omega_body_rad_s
         f_eci = np.zeros(3)
         if self.orbital_rate_thrust_term and force_lvlh_N is not None:
             if r_target_eci_m is None or v_target_eci_m_s is None:
                 raise ParameterError('force_lvlh_N needs r_target_eci_m and v_target_eci_m_s')
             f_eci = lvlh_vector_to_eci(np.asarray(force_lvlh_N, float), r_target_eci_m, v_target_eci_m_s)
         out, eul = K.torque_law_one(y, self.p, f_eci)
-        return AttitudePdOutput(out[3:6].copy(), eul, float(out[7]), out[8:11].copy(),
-                                bool(abs(eul[1]) > self.euler_warn_rad))
+        return AttitudePdOutput(out[L.C_TORQUE].copy(), eul, float(out[L.C_ALPHA]), out[L.C_OMEGA_BR].copy(),
+                                bool(abs(eul[L.E_THETA]) > self.euler_warn_rad))

@@ -3,6 +3,7 @@
 # Units are in the key names; angles in degrees and lengths in km only where the paper's
 # tables are (converted to SI by orbit_gnc_core.geo.scenario).
 name: geo_approach
+mission: geo                     # orbit_gnc_core.missions.geo
 constants:
   mu_km3_s2: 398601.2            # paper eq 1 [27]; = constants.MU_EARTH_GEO_PAPER_M3_S2
 target_orbit:                    # table 2

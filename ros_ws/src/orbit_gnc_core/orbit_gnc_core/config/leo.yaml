@@ -1,5 +1,6 @@
 # LEO orbit correction (paper 000, Yasini, Roshanian & Taghavipour), base scenario.
 # SI units; angles in degrees only here, at the edge (names say _deg).
+mission: leo                  # orbit_gnc_core.missions.leo: plant, laws, parameters, schema
 description: LEO orbit correction around a 500 km sun-synchronous-like reference orbit
 constants: {}                 # overrides of orbit_gnc_core.constants.EarthConstants (mu_m3_s2, r_eq_m, j2, omega_rad_s)
 orbit:                        # reference orbit, tables 1-2

@@ -1,10 +1,14 @@
-"""A set-up-once OSQP problem with a lean per-step path (update q/l/u, solve).
+"""A set-up-once OSQP problem, re-solved each step: update q/l/u, warm start, solve.
 
-osqp's Python ``OSQP.update`` and ``OSQP.solve`` rebuild bounds and a
-results namespace on every call (~30 us here, as much as the solve of a small
-MPC QP). With osqp >= 1.0 the wrapped pybind solver is reachable and takes
-the same calls directly; this class uses it when present and the public API
-otherwise, so behaviour is the same either way.
+Only osqp's public interface (``osqp.OSQP``: ``setup``, ``update``, ``warm_start``,
+``update_settings``, ``solve(raise_error=False)``): the same calls into the same C solver
+as the wrapper's private ``_solver`` object, so the iterates, and the results, are
+the same bit for bit. ``OSQP.update`` clips l, u to +-``OSQP_INFTY`` itself.
+
+The public calls cost more than the wrapped solver's own methods: ``update`` clips into
+new arrays, ``solve`` builds a results namespace with every info field and certificate
+(measured with bench/bench_leo.py on the 2-core VM: 15 to 30 us per MPC step, which at
+Np = 10 doubles the step, 0.017 -> 0.033 to 0.044 ms; at Np = 160, 1.1 ms, it is noise).
 """
 from __future__ import annotations
 
@@ -32,42 +36,27 @@ class OsqpProblem:
         self.inf = inf
         self._prob.setup(P=P, q=np.zeros(P.shape[0]), A=A, l=np.maximum(l, -inf), u=np.minimum(u, inf),
                          **settings)
-        self._raw = getattr(self._prob, '_solver', None)
-        if not hasattr(self._raw, 'update_data_vec'):
-            self._raw = None
 
     def update(self, q, l, u, clipped: bool = False) -> None:
-        """New linear cost and bounds (infinite bounds allowed; clipped in place to OSQP's infinity).
+        """New linear cost and bounds; infinite bounds allowed.
 
-        ``clipped=True``: the caller has already clipped l, u to +-``self.inf``.
+        ``OSQP.update`` clips l, u to +-``self.inf`` into copies (the arrays passed are not
+        modified), whether or not the caller has done so already (``clipped``, kept for
+        callers that pre-clip, changes nothing).
         """
-        if not clipped:
-            np.maximum(l, -self.inf, out=l)
-            np.minimum(u, self.inf, out=u)
-        if self._raw is not None:
-            self._raw.update_data_vec(q=q, l=l, u=u)
-        else:
-            self._prob.update(q=q, l=l, u=u)
+        self._prob.update(q=q, l=l, u=u)
 
     def update_settings(self, **settings) -> None:
         self._prob.update_settings(**settings)
 
     def warm_start(self, x) -> None:
-        if self._raw is not None:
-            self._raw.warm_start(x, None)
-        else:
-            self._prob.warm_start(x=x)
+        self._prob.warm_start(x=x)
 
     def solve_raw(self) -> tuple:
-        """(status, x, y, iterations, run_time_s), without building a result object (hot path)."""
-        if self._raw is None:
-            res = self._prob.solve(raise_error=False)
-            info, x, y = res.info, res.x, res.y
-        else:
-            self._raw.solve()
-            info, sol = self._raw.info, self._raw.solution
-            x, y = sol.x, sol.y
-        return info.status, x, y, int(info.iter), float(info.run_time)
+        """(status, x, y, iterations, run_time_s) of a solve; a failed solve is a status, not an error."""
+        res = self._prob.solve(raise_error=False)
+        info = res.info
+        return info.status, res.x, res.y, int(info.iter), float(info.run_time)
 
     def solve(self) -> QpResult:
         return QpResult(*self.solve_raw())

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..attitude.quaternion import EulerSingularityWarning
+from ..geo.layout import R_FORCE, R_OMEGA_BR, R_R_T, R_RHO, R_RHO_DOT, R_V_T
 from ..geo.orbit import to_lvlh
 from ..geo.scenario import GAIN_UNITS, load_geo_scenario
 from ..geo.simulation import simulate_runs, spec_from_scenario
@@ -154,7 +155,7 @@ def _figures(out, batch, detail, unit):
             fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
             for ax, model in zip(axs, ('paper', 'lever_arm')):
                 for case, (c, ls, lab) in styles.items():
-                    ax.plot(t_h, rec(n(case, att, model), k) / 1e3, color=c, ls=ls, label=lab)
+                    ax.plot(t_h, rec(n(case, att, model), R_RHO)[:, k] / 1e3, color=c, ls=ls, label=lab)
                 ax.set_title(f'{model} coupling')
                 ax.set_xlabel(f'time [{tu}]')
                 ax.set_ylabel(f'rho {axis}_I [km]')
@@ -171,10 +172,10 @@ def _figures(out, batch, detail, unit):
         fig, axs = plt.subplots(1, 2, figsize=(11, 4))
         for ax, model in zip(axs, ('paper', 'lever_arm')):
             if tr == 'long':
-                x, w = t_h, rec(n(case, att, model), [15, 16, 17])
+                x, w = t_h, rec(n(case, att, model), R_OMEGA_BR)
                 ax.set_xlabel(f'time [{tu}]')
             else:
-                x, w = t_d, detail.records[idx[n(case, att, model)]][:, 15:18]
+                x, w = t_d, detail.records[idx[n(case, att, model)]][:, R_OMEGA_BR]
                 ax.set_xlabel('time [s]')
             for j, (lab, ls) in enumerate((('X_R', '--'), ('Y_R', ':'), ('Z_R', '-'))):
                 ax.plot(x, np.degrees(w[:, j]), ls=ls, label=f'omega_BR about {lab}')
@@ -190,10 +191,10 @@ def _figures(out, batch, detail, unit):
     for fig_n, att in ((11, 'attctl'), (12, 'attfree')):
         fig, axs = plt.subplots(1, 2, figsize=(11, 4))
         for ax, start in zip(axs, ('calm', 'tumbling')):
-            f_dec = np.linalg.norm(rec(n('decoupled_calm', att, 'paper'), [18, 19, 20]), axis=1)
+            f_dec = np.linalg.norm(rec(n('decoupled_calm', att, 'paper'), R_FORCE), axis=1)
             ax.semilogy(t_h, f_dec, 'k-', label='decoupled')
             for model, c in (('paper', 'tab:red'), ('lever_arm', 'tab:blue')):
-                f = np.linalg.norm(rec(n(f'coupled_{start}', att, model), [18, 19, 20]), axis=1)
+                f = np.linalg.norm(rec(n(f'coupled_{start}', att, model), R_FORCE), axis=1)
                 ax.semilogy(t_h, f, color=c, ls=':', label=f'coupled ({model})')
             ax.set_xlabel(f'time [{tu}]')
             ax.set_ylabel('|F_C| [N]')
@@ -208,8 +209,8 @@ def _figures(out, batch, detail, unit):
     fig = plt.figure(figsize=(6, 5))
     ax = fig.add_subplot(projection='3d')
     for case, (c, ls, lab) in styles.items():
-        r = rec(n(case, 'attctl', 'lever_arm'), list(range(12)))
-        pos, _ = to_lvlh(r[:, 0:3], r[:, 3:6], r[:, 6:9], r[:, 9:12])
+        name = n(case, 'attctl', 'lever_arm')
+        pos, _ = to_lvlh(rec(name, R_RHO), rec(name, R_RHO_DOT), rec(name, R_R_T), rec(name, R_V_T))
         ax.plot(pos[:, 0] / 1e3, pos[:, 1] / 1e3, pos[:, 2], color=c, ls=ls, label=lab)
     ax.set_xlabel('radial [km]')
     ax.set_ylabel('along-track [km]')

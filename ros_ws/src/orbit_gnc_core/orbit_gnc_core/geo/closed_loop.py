@@ -24,7 +24,7 @@ from .plant import GeoPlant
 class GeoClosedLoopResult:
     case: dict
     t_s: np.ndarray               # (N+1,)
-    states: np.ndarray            # (N+1, 22) kernel states
+    states: np.ndarray            # (N+1, N_STATE) kernel states (layout S_*)
     x_lvlh: np.ndarray            # (N+1, 6) relative state in LVLH [m, m/s]
     force_lvlh_N: np.ndarray      # (N, 3) applied
     torque_body_N_m: np.ndarray   # (N, 3) applied

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..validation import ParameterError, require_choice, require_gains, require_vector
 from . import kernel as K
+from . import layout as L
 from .case import resolve_case
 from .orbit import eci_vector_to_lvlh, from_lvlh
 from .scenario import COUPLINGS, force_gains_si, limit_si
@@ -46,12 +47,12 @@ class PdForceController:
         if not thrust_max_N > 0:
             raise ParameterError(f'thrust_max_N={thrust_max_N!r} is invalid: must be > 0')
         self.coupling = require_choice('coupling', coupling, COUPLINGS)
-        self.p = np.zeros(K.P_COLS)
-        self.p[0:3] = kp
-        self.p[3:6] = kd
-        self.p[16:19] = require_vector('lever_arm_body_m', lever_arm_body_m, 3)
-        self.p[19] = K.COUPLING_CODES[coupling]
-        self.p[21] = float(thrust_max_N)
+        self.p = np.zeros(L.P_COLS)
+        self.p[L.P_KP_FORCE] = kp
+        self.p[L.P_KD_FORCE] = kd
+        self.p[L.P_LEVER_ARM] = require_vector('lever_arm_body_m', lever_arm_body_m, 3)
+        self.p[L.P_COUPLING] = L.COUPLING_CODES[coupling]
+        self.p[L.P_THRUST_MAX] = float(thrust_max_N)
 
     @classmethod
     def from_scenario(cls, sc: dict, case: dict | None = None) -> 'PdForceController':
@@ -73,14 +74,14 @@ class PdForceController:
         """Force for the relative state in LVLH (rho = R_T - R_C, rate seen in LVLH)."""
         rho, rho_dot = from_lvlh(np.asarray(rho_lvlh_m, float), np.asarray(rho_dot_lvlh_m_s, float),
                                  r_target_eci_m, v_target_eci_m_s)
-        y = np.zeros(K.N_STATE)
-        y[0:3] = rho
-        y[3:6] = rho_dot
+        y = np.zeros(L.N_STATE)
+        y[L.S_RHO] = rho
+        y[L.S_RHO_DOT] = rho_dot
         if self.needs_attitude:
             if q_body_eci_xyzw is None or omega_body_rad_s is None:
                 raise ParameterError('coupling=lever_arm needs q_body_eci_xyzw and omega_body_rad_s')
-            y[12:16] = q_body_eci_xyzw
-            y[16:19] = omega_body_rad_s
+            y[L.S_Q] = q_body_eci_xyzw
+            y[L.S_OMEGA] = omega_body_rad_s
         f_eci, rng = K.force_law_one(y, self.p, self.needs_attitude)
         return PdForceOutput(eci_vector_to_lvlh(f_eci, r_target_eci_m, v_target_eci_m_s), f_eci,
                              float(rng))

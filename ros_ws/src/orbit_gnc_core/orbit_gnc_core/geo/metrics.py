@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from . import kernel as K
+from . import layout as L
 
 
 def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> dict:
@@ -19,7 +20,7 @@ def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> di
     Parameters
     ----------
     params : (P_COLS,) kernel parameter row of the run (coupling, lever arm, mass)
-    t_s : (N+1,) sample times [s]; states : (N+1, 22) kernel states
+    t_s : (N+1,) sample times [s]; states : (N+1, N_STATE) kernel states
     force_N : (N, 3) applied force (any orthonormal axes: norms only) [N]
     torque_N_m : (N, 3) applied torque, body axes [N m]
     """
@@ -32,30 +33,30 @@ def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> di
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
     radius, settle = float(sim['approach_radius_m']), math.radians(float(sim['settle_angle_deg']))
     singular = math.radians(float(sim['euler_warn_deg']))
-    m = dict.fromkeys(K.METRIC_NAMES, 0.0)
+    m = dict.fromkeys(L.METRIC_NAMES, 0.0)
     t_out = t_uns = -dt
     n = len(t) - 1
     for k in range(n + 1):
         y = y_all[k]
         _, rng = K.force_law_one(y, p, True)
         out, eul = K.torque_law_one(y, p, np.zeros(3))
-        if not (np.linalg.norm(y[0:3]) < float(sim['diverge_radius_m']) and np.all(np.isfinite(y))):
+        if not (np.linalg.norm(y[L.S_RHO]) < float(sim['diverge_radius_m']) and np.all(np.isfinite(y))):
             m.update(diverged=True, approach_time_s=None, attitude_settle_time_s=None)
             return _finish(m)
         if rng >= radius:
             t_out = t[k]
-        if out[7] > settle:
+        if out[L.C_ALPHA] > settle:
             t_uns = t[k]
-        if abs(eul[1]) > singular:
+        if abs(eul[L.E_THETA]) > singular:
             m['euler_singular_steps'] += 1
-        h = np.cross(y[6:9], y[9:12])
-        m['max_out_of_plane_m'] = max(m['max_out_of_plane_m'], abs(y[0:3] @ h) / np.linalg.norm(h))
+        h = np.cross(y[L.S_R_T], y[L.S_V_T])
+        m['max_out_of_plane_m'] = max(m['max_out_of_plane_m'], abs(y[L.S_RHO] @ h) / np.linalg.norm(h))
         m['final_range_m'] = float(rng)
-        m['final_attitude_error_deg'] = float(out[7]) * 180.0 / math.pi
+        m['final_attitude_error_deg'] = float(out[L.C_ALPHA]) * 180.0 / math.pi
         if k == n:
             break
         m['peak_force_N'] = max(m['peak_force_N'], f[k])
-        m['delta_v_m_s'] += f[k] * dt / p[15]
+        m['delta_v_m_s'] += f[k] * dt / p[L.P_MASS]
         m['peak_torque_Nm'] = max(m['peak_torque_Nm'], tq[k])
         m['torque_impulse_Nms'] += tq[k] * dt
     m['diverged'] = False

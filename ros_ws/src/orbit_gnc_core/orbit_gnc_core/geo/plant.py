@@ -17,6 +17,7 @@ import numpy as np
 
 from ..validation import require_positive
 from . import kernel as K
+from . import layout as L
 from .case import case_spec, resolve_case
 from .orbit import eci_vector_to_lvlh, lvlh_vector_to_eci, to_lvlh
 from .scenario import limit_si, mu_si
@@ -24,11 +25,11 @@ from .simulation import initial_state, param_row
 
 
 class GeoPlant:
-    """One GEO run's state (22, kernel layout), integrated by fixed RK4 steps.
+    """One GEO run's state (N_STATE, layout ``S_*``), integrated by fixed RK4 steps.
 
     Parameters
     ----------
-    y0 : (22,) kernel state (rho, rho_dot, r_T, v_T ECI; q_body_eci; omega_body; h_wheel)
+    y0 : (N_STATE,) kernel state (rho, rho_dot, r_T, v_T ECI; q_body_eci; omega_body; h_wheel)
     params : (P_COLS,) kernel parameter row (inertia, mass, lever arm, coupling code)
     mu_m3_s2 : gravitational parameter [m^3/s^2]
     max_force_N, max_torque_N_m : per-axis limits [N] (LVLH axes), [N m] (body axes); inf = none
@@ -58,51 +59,51 @@ class GeoPlant:
 
     @property
     def mass_kg(self) -> float:
-        return float(self.p[15])
+        return float(self.p[L.P_MASS])
 
     def state(self) -> np.ndarray:
-        """Copy of the kernel state (22,)."""
+        """Copy of the kernel state (N_STATE, layout ``S_*``)."""
         return self.y.copy()
 
     def relative_state_eci(self) -> np.ndarray:
         """(6,) rho = R_T - R_C [m] and its inertial rate [m/s], ECI axes."""
-        return self.y[0:6].copy()
+        return self.y[L.S_REL].copy()
 
     def relative_state_lvlh(self) -> np.ndarray:
         """(6,) rho [m] and its rate seen in the target's rotating LVLH frame [m/s], LVLH axes."""
-        rho, rho_dot = to_lvlh(self.y[0:3], self.y[3:6], self.y[6:9], self.y[9:12])
+        rho, rho_dot = to_lvlh(self.y[L.S_RHO], self.y[L.S_RHO_DOT], self.y[L.S_R_T], self.y[L.S_V_T])
         return np.concatenate([rho, rho_dot])
 
     def target_eci(self) -> tuple[np.ndarray, np.ndarray]:
         """Target (the LVLH origin) ECI position [m] and velocity [m/s]."""
-        return self.y[6:9].copy(), self.y[9:12].copy()
+        return self.y[L.S_R_T].copy(), self.y[L.S_V_T].copy()
 
     reference_eci = target_eci
 
     def chaser_eci(self) -> tuple[np.ndarray, np.ndarray]:
         """Chaser ECI position [m] and velocity [m/s]: R_C = R_T - rho."""
-        return self.y[6:9] - self.y[0:3], self.y[9:12] - self.y[3:6]
+        return self.y[L.S_R_T] - self.y[L.S_RHO], self.y[L.S_V_T] - self.y[L.S_RHO_DOT]
 
     def quaternion_xyzw(self) -> np.ndarray:
         """q_body_eci (Sidi, scalar last = ROS (x, y, z, w))."""
-        return self.y[12:16].copy()
+        return self.y[L.S_Q].copy()
 
     def omega_body_rad_s(self) -> np.ndarray:
         """Body rate w.r.t. inertial space [rad/s], body axes."""
-        return self.y[16:19].copy()
+        return self.y[L.S_OMEGA].copy()
 
     def wheel_momentum_body_Nms(self) -> np.ndarray:
-        return self.y[19:22].copy()
+        return self.y[L.S_H_WHEEL].copy()
 
     def disturbance_lvlh(self) -> np.ndarray:
         """Modelled disturbance acceleration [m/s^2]: none in the GEO model (two-body only)."""
         return np.zeros(3)
 
     def force_lvlh_to_eci(self, force_lvlh_N) -> np.ndarray:
-        return lvlh_vector_to_eci(np.asarray(force_lvlh_N, float), self.y[6:9], self.y[9:12])
+        return lvlh_vector_to_eci(np.asarray(force_lvlh_N, float), self.y[L.S_R_T], self.y[L.S_V_T])
 
     def force_eci_to_lvlh(self, force_eci_N) -> np.ndarray:
-        return eci_vector_to_lvlh(np.asarray(force_eci_N, float), self.y[6:9], self.y[9:12])
+        return eci_vector_to_lvlh(np.asarray(force_eci_N, float), self.y[L.S_R_T], self.y[L.S_V_T])
 
     def step(self, force_lvlh_N, torque_body_N_m, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Hold the clipped commands over ``dt_s`` [s]; returns (applied force LVLH, torque body)."""

@@ -14,7 +14,6 @@ import numpy as np
 
 from ..constants import MU_EARTH_GEO_PAPER_M3_S2
 from ..scenario import load_scenario
-from ..scenario_schema import schema_kind
 from ..validation import ParameterError, require_choice, require_positive, require_vector
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'
@@ -31,7 +30,7 @@ def load_geo_scenario(name_or_path: str | Path = 'geo_approach', overrides: dict
         raise ParameterError(f'scenario={str(name_or_path)!r} is invalid: no file {path}')
     # The one loader: extends, overrides, then the schema (orbit_gnc_core.scenario_schema).
     sc = load_scenario(name_or_path, overrides)
-    if schema_kind(sc) != 'geo':
+    if sc.get('mission') != 'geo':
         raise ParameterError(f'scenario={str(name_or_path)!r} is invalid: not a GEO approach scenario '
                              f'(needs target_orbit, chaser, initial_attitude, gains, ...; see geo_approach)')
     validate(sc)

@@ -17,6 +17,7 @@ from ..attitude.quaternion import (EulerSingularityWarning, dcm_from_euler321,
                                    euler321_rates_to_body_rates, quat_from_dcm)
 from ..validation import ParameterError, require_choice, require_positive
 from . import kernel as K
+from . import layout as L
 from .orbit import initial_relative_state
 from .scenario import (ATTITUDE_CONTROLS, COUPLINGS, force_gains_si, limit_si, mu_si,
                        target_elements_si)
@@ -64,7 +65,7 @@ def spec_from_scenario(sc: dict, name: str, *, gains: str, gain_unit: str, coupl
 
 
 def initial_state(sc: dict, spec: RunSpec) -> np.ndarray:
-    """Kernel state (22,) at t = 0.
+    """Kernel state (N_STATE, layout ``S_*``) at t = 0.
 
     Table 4's angles are 3-2-1 angles of the body w.r.t. the chaser's orbital frame R and
     its rates are Euler-angle rates: omega_BR = E(angles) rates, then
@@ -82,23 +83,27 @@ def initial_state(sc: dict, spec: RunSpec) -> np.ndarray:
     q_bi = quat_from_dcm(a_bi)
     w_br = euler321_rates_to_body_rates(eul, np.radians(spec.euler_rates_deg_s))
     w_bi = w_br + a_br @ orbital_rate_R(r_c, v_c)
-    h_w = np.asarray(sc['chaser'].get('wheel_momentum0_Nms', [0, 0, 0]), float)
-    return np.concatenate([rho, rho_dot, r_t, v_t, q_bi, w_bi, h_w])
+    y = np.empty(L.N_STATE)
+    y[L.S_RHO], y[L.S_RHO_DOT], y[L.S_R_T], y[L.S_V_T] = rho, rho_dot, r_t, v_t
+    y[L.S_Q], y[L.S_OMEGA] = q_bi, w_bi
+    y[L.S_H_WHEEL] = np.asarray(sc['chaser'].get('wheel_momentum0_Nms', [0, 0, 0]), float)
+    return y
 
 
 def param_row(sc: dict, spec: RunSpec) -> np.ndarray:
-    p = np.empty(K.P_COLS)
-    p[0:3] = spec.kp_force_N_per_m
-    p[3:6] = spec.kd_force_N_s_per_m
-    p[6:9] = spec.kp_torque_Nm_per_rad
-    p[9:12] = spec.kd_torque_Nms_per_rad
-    p[12:15] = sc['chaser']['inertia_kg_m2']
-    p[15] = spec.mass_kg if spec.mass_kg is not None else sc['chaser']['mass_kg']
-    p[16:19] = sc['chaser']['lever_arm_body_m']
-    p[19] = K.COUPLING_CODES[spec.coupling]
-    p[20] = K.ATTITUDE_CODES[spec.attitude_control]
-    p[21] = limit_si(sc['limits'].get('thrust_max_N'))
-    p[22] = limit_si(sc['limits'].get('torque_max_Nm'))
+    """The kernel parameter row (P_COLS, layout ``P_*``) of a run."""
+    p = np.empty(L.P_COLS)
+    p[L.P_KP_FORCE] = spec.kp_force_N_per_m
+    p[L.P_KD_FORCE] = spec.kd_force_N_s_per_m
+    p[L.P_KP_TORQUE] = spec.kp_torque_Nm_per_rad
+    p[L.P_KD_TORQUE] = spec.kd_torque_Nms_per_rad
+    p[L.P_INERTIA] = sc['chaser']['inertia_kg_m2']
+    p[L.P_MASS] = spec.mass_kg if spec.mass_kg is not None else sc['chaser']['mass_kg']
+    p[L.P_LEVER_ARM] = sc['chaser']['lever_arm_body_m']
+    p[L.P_COUPLING] = L.COUPLING_CODES[spec.coupling]
+    p[L.P_ATT_LAW] = L.ATTITUDE_CODES[spec.attitude_control]
+    p[L.P_THRUST_MAX] = limit_si(sc['limits'].get('thrust_max_N'))
+    p[L.P_TORQUE_MAX] = limit_si(sc['limits'].get('torque_max_Nm'))
     return p
 
 
@@ -106,17 +111,17 @@ def param_row(sc: dict, spec: RunSpec) -> np.ndarray:
 class BatchResult:
     names: list
     t_s: np.ndarray          # (n_rec,)
-    metrics: np.ndarray      # (B, n_metrics)
-    records: np.ndarray      # (B, n_rec, n_rec_cols)
-    y_final: np.ndarray
+    metrics: np.ndarray      # (B, N_METRICS), columns layout.M_*
+    records: np.ndarray      # (B, n_rec, N_REC), columns layout.R_*
+    y_final: np.ndarray      # (B, N_STATE)
 
     def metric_dict(self, b: int) -> dict:
         out = {}
-        for k, name in enumerate(K.METRIC_NAMES):
+        for k, name in enumerate(L.METRIC_NAMES):
             v = float(self.metrics[b, k])
             out[name] = None if math.isnan(v) else v
-        out['diverged'] = bool(self.metrics[b, 6])
-        out['euler_singular_steps'] = int(self.metrics[b, 10])
+        out['diverged'] = bool(self.metrics[b, L.M_DIVERGED])
+        out['euler_singular_steps'] = int(self.metrics[b, L.M_EULER_SINGULAR])
         return out
 
 
@@ -149,7 +154,7 @@ def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: fl
         euler_warn_deg=sim['euler_warn_deg'])
     n_rec = rec.shape[1]
     t = np.arange(n_rec) * dt * max(1, int(record_every))
-    bad = [s.name for s, m in zip(specs, metrics) if m[10] > 0 and s.attitude_control == 'euler321']
+    bad = [s.name for s, m in zip(specs, metrics) if m[L.M_EULER_SINGULAR] > 0 and s.attitude_control == 'euler321']
     if bad:
         warnings.warn(f'3-2-1 Euler angles passed |theta| > {sim["euler_warn_deg"]} deg in runs {bad}: '
                       f'the Euler PD law is near its singularity there', EulerSingularityWarning)

@@ -13,6 +13,29 @@ import math
 import numpy as np
 from numba import njit
 
+# -- the packed arrays' layouts, named once (numba reads these module ints as constants) --
+# force-model row ``params`` of :func:`pack_force_model`
+FM_MU = 0              # gravitational parameter [m^3/s^2]
+FM_R_EQ = 1            # equatorial radius [m]
+FM_J2 = 2
+FM_OMEGA_E = 3         # Earth rotation rate [rad/s] (co-rotating atmosphere)
+FM_BALLISTIC = 4       # C_D A / m [m^2/kg]
+FM_J2_REF = 5          # 1.0 if the reference body feels J2, else 0.0
+FM_DRAG_REF = 6        # 1.0 if the reference body feels drag, else 0.0
+N_FM = 7
+# columns of the atmosphere table (``Atmosphere.table_km``, dynamics/atmosphere.py)
+ATM_H0_KM, ATM_RHO0, ATM_SCALE_KM = 0, 1, 2
+# one body's state: ECI position [m], velocity [m/s]
+B_RX, B_RY, B_RZ, B_VX, B_VY, B_VZ = 0, 1, 2, 3, 4, 5
+N_BODY = 6
+# the pair state: the chaser's body state, then the reference's
+PAIR_CHASER, PAIR_REFERENCE = 0, N_BODY
+N_PAIR = 2 * N_BODY
+CH_RX, CH_RY, CH_RZ, CH_VX, CH_VY, CH_VZ = (PAIR_CHASER + i for i in range(N_BODY))
+REF_RX, REF_RY, REF_RZ, REF_VX, REF_VY, REF_VZ = (PAIR_REFERENCE + i for i in range(N_BODY))
+PAIR_CHASER_ROWS = slice(PAIR_CHASER, PAIR_CHASER + N_BODY)
+PAIR_REFERENCE_ROWS = slice(PAIR_REFERENCE, PAIR_REFERENCE + N_BODY)
+
 
 @njit(cache=True)
 def _accel(r0, r1, r2, v0, v1, v2, mu, re, j2, omega_e, ballistic, table, corotating,
@@ -31,9 +54,9 @@ def _accel(r0, r1, r2, v0, v1, v2, mu, re, j2, omega_e, ballistic, table, corota
         h_km = (r - re) / 1000.0
         i = 0
         n = table.shape[0]
-        while i + 1 < n and table[i + 1, 0] <= h_km:
+        while i + 1 < n and table[i + 1, ATM_H0_KM] <= h_km:
             i += 1
-        rho = table[i, 1] * math.exp(-(h_km - table[i, 0]) / table[i, 2])
+        rho = table[i, ATM_RHO0] * math.exp(-(h_km - table[i, ATM_H0_KM]) / table[i, ATM_SCALE_KM])
         w0, w1, w2 = v0, v1, v2
         if corotating:
             w0 += omega_e * r1
@@ -69,19 +92,20 @@ def _hill_to_eci(a_hill, rx, ry, rz, vx, vy, vz):
 
 @njit(cache=True)
 def _rhs(y, out, a_hill, params, table, corotating):
-    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
-                                                        params[3], params[4], params[5], params[6])
-    # Hill axes of the reference (rows 6..11): thrust held constant in them.
-    rx, ry, rz, vx, vy, vz = y[6], y[7], y[8], y[9], y[10], y[11]
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (
+        params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E], params[FM_BALLISTIC],
+        params[FM_J2_REF], params[FM_DRAG_REF])
+    # Hill axes of the reference (rows REF_*): thrust held constant in them.
+    rx, ry, rz, vx, vy, vz = y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ]
     t0, t1, t2 = _hill_to_eci(a_hill, rx, ry, rz, vx, vy, vz)
-    c = _accel(y[0], y[1], y[2], y[3], y[4], y[5], mu, re, j2, omega_e, ballistic, table,
-               corotating, 1.0, 1.0)
+    c = _accel(y[CH_RX], y[CH_RY], y[CH_RZ], y[CH_VX], y[CH_VY], y[CH_VZ], mu, re, j2, omega_e,
+               ballistic, table, corotating, 1.0, 1.0)
     f = _accel(rx, ry, rz, vx, vy, vz, mu, re, j2, omega_e, ballistic, table, corotating,
                j2_ref, drag_ref)
-    out[0], out[1], out[2] = y[3], y[4], y[5]
-    out[3], out[4], out[5] = c[0] + t0, c[1] + t1, c[2] + t2
-    out[6], out[7], out[8] = vx, vy, vz
-    out[9], out[10], out[11] = f[0], f[1], f[2]
+    out[CH_RX], out[CH_RY], out[CH_RZ] = y[CH_VX], y[CH_VY], y[CH_VZ]
+    out[CH_VX], out[CH_VY], out[CH_VZ] = c[0] + t0, c[1] + t1, c[2] + t2
+    out[REF_RX], out[REF_RY], out[REF_RZ] = vx, vy, vz
+    out[REF_VX], out[REF_VY], out[REF_VZ] = f[0], f[1], f[2]
 
 
 @njit(cache=True)
@@ -90,37 +114,39 @@ def rk4_pair(y0, a_hill_m_s2, duration_s, h_max_s, params, table, corotating):
     n = max(1, int(math.ceil(duration_s / h_max_s - 1e-9)))
     h = duration_s / n
     y = y0.copy()
-    k1 = np.empty(12)
-    k2 = np.empty(12)
-    k3 = np.empty(12)
-    k4 = np.empty(12)
-    tmp = np.empty(12)
+    k1 = np.empty(N_PAIR)
+    k2 = np.empty(N_PAIR)
+    k3 = np.empty(N_PAIR)
+    k4 = np.empty(N_PAIR)
+    tmp = np.empty(N_PAIR)
     for _ in range(n):
         _rhs(y, k1, a_hill_m_s2, params, table, corotating)
-        for j in range(12):
+        for j in range(N_PAIR):
             tmp[j] = y[j] + 0.5 * h * k1[j]
         _rhs(tmp, k2, a_hill_m_s2, params, table, corotating)
-        for j in range(12):
+        for j in range(N_PAIR):
             tmp[j] = y[j] + 0.5 * h * k2[j]
         _rhs(tmp, k3, a_hill_m_s2, params, table, corotating)
-        for j in range(12):
+        for j in range(N_PAIR):
             tmp[j] = y[j] + h * k3[j]
         _rhs(tmp, k4, a_hill_m_s2, params, table, corotating)
-        for j in range(12):
+        for j in range(N_PAIR):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     return y
 
 
 @njit(cache=True)
 def pair_perturbation(y, params, table, corotating):
-    """(2, 3) perturbing accelerations [m/s^2] of chaser and reference; same as LeoForceModel.pair_perturbation."""
-    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
-                                                        params[3], params[4], params[5], params[6])
+    """(2, 3) perturbing accelerations [m/s^2] of chaser (row 0) and reference (row 1); same as
+    LeoForceModel.pair_perturbation."""
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (
+        params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E], params[FM_BALLISTIC],
+        params[FM_J2_REF], params[FM_DRAG_REF])
     out = np.empty((2, 3))
     for row, (use_j2, use_drag) in enumerate(((1.0, 1.0), (j2_ref, drag_ref))):
-        k = 6 * row
-        a = _accel(y[k], y[k + 1], y[k + 2], y[k + 3], y[k + 4], y[k + 5], mu, re, j2, omega_e,
-                   ballistic, table, corotating, use_j2, use_drag, 0.0)
+        k = PAIR_REFERENCE if row else PAIR_CHASER
+        a = _accel(y[k + B_RX], y[k + B_RY], y[k + B_RZ], y[k + B_VX], y[k + B_VY], y[k + B_VZ], mu, re,
+                   j2, omega_e, ballistic, table, corotating, use_j2, use_drag, 0.0)
         for j in range(3):
             out[row, j] = a[j]
     return out
@@ -128,9 +154,10 @@ def pair_perturbation(y, params, table, corotating):
 
 @njit(cache=True)
 def reference_accel(y, params, table, corotating):
-    """Total acceleration [m/s^2] of the reference (rows 6..11 of y)."""
-    a = _accel(y[6], y[7], y[8], y[9], y[10], y[11], params[0], params[1], params[2], params[3],
-               params[4], table, corotating, params[5], params[6])
+    """Total acceleration [m/s^2] of the reference (rows REF_* of y)."""
+    a = _accel(y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ], params[FM_MU],
+               params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E], params[FM_BALLISTIC], table,
+               corotating, params[FM_J2_REF], params[FM_DRAG_REF])
     return np.array((a[0], a[1], a[2]))
 
 
@@ -139,8 +166,14 @@ def pack_force_model(force_model):
     from .force_model import REFERENCE_MODELS
     e = force_model.earth
     j2_ref, drag_ref = REFERENCE_MODELS[force_model.reference_model]
-    params = np.array([e.mu_m3_s2, e.r_eq_m, e.j2, e.omega_rad_s, force_model.ballistic_m2_kg,
-                       j2_ref, drag_ref])
+    params = np.empty(N_FM)
+    params[FM_MU] = e.mu_m3_s2
+    params[FM_R_EQ] = e.r_eq_m
+    params[FM_J2] = e.j2
+    params[FM_OMEGA_E] = e.omega_rad_s
+    params[FM_BALLISTIC] = force_model.ballistic_m2_kg
+    params[FM_J2_REF] = j2_ref
+    params[FM_DRAG_REF] = drag_ref
     return params, np.ascontiguousarray(force_model.atmosphere.table_km, dtype=float), bool(force_model.corotating)
 
 
@@ -154,61 +187,63 @@ def pack_force_model(force_model):
 def rk4_reference_stages(y0, duration_s, h_max_s, params, table, corotating):
     """Reference RK4 stage inputs (n, 4, 6) over ``duration_s`` and its final state (6,).
 
-    ``y0`` is the full pair state (12,); only rows 6..11 are used.
+    ``y0`` is the full pair state (N_PAIR,); only the reference rows are used.
     """
     n = max(1, int(math.ceil(duration_s / h_max_s - 1e-9)))
     h = duration_s / n
-    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (params[0], params[1], params[2],
-                                                        params[3], params[4], params[5], params[6])
-    stages = np.empty((n, 4, 6))
-    y = y0[6:12].copy()
-    k = np.empty((4, 6))
+    mu, re, j2, omega_e, ballistic, j2_ref, drag_ref = (
+        params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E], params[FM_BALLISTIC],
+        params[FM_J2_REF], params[FM_DRAG_REF])
+    stages = np.empty((n, 4, N_BODY))
+    y = y0[PAIR_REFERENCE:PAIR_REFERENCE + N_BODY].copy()
+    k = np.empty((4, N_BODY))
     for i in range(n):
         for s in range(4):
             if s == 0:
-                for j in range(6):
+                for j in range(N_BODY):
                     stages[i, 0, j] = y[j]
             else:
                 c = h if s == 3 else 0.5 * h
-                for j in range(6):
+                for j in range(N_BODY):
                     stages[i, s, j] = y[j] + c * k[s - 1, j]
             r = stages[i, s]
-            f = _accel(r[0], r[1], r[2], r[3], r[4], r[5], mu, re, j2, omega_e, ballistic, table,
-                       corotating, j2_ref, drag_ref)
-            k[s, 0], k[s, 1], k[s, 2] = r[3], r[4], r[5]
-            k[s, 3], k[s, 4], k[s, 5] = f[0], f[1], f[2]
-        for j in range(6):
+            f = _accel(r[B_RX], r[B_RY], r[B_RZ], r[B_VX], r[B_VY], r[B_VZ], mu, re, j2, omega_e,
+                       ballistic, table, corotating, j2_ref, drag_ref)
+            k[s, B_RX], k[s, B_RY], k[s, B_RZ] = r[B_VX], r[B_VY], r[B_VZ]
+            k[s, B_VX], k[s, B_VY], k[s, B_VZ] = f[0], f[1], f[2]
+        for j in range(N_BODY):
             y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
     return stages, y
 
 
 @njit(cache=True)
 def rk4_chaser(y0, stages, y_ref_final, a_hill_m_s2, duration_s, params, table, corotating):
-    """Finish :func:`rk4_pair` from precomputed reference stages: the pair state (12,) at the end."""
+    """Finish :func:`rk4_pair` from precomputed reference stages: the pair state (N_PAIR,) at the end."""
     n = stages.shape[0]
     h = duration_s / n
-    mu, re, j2, omega_e, ballistic = params[0], params[1], params[2], params[3], params[4]
-    y = y0[0:6].copy()
-    tmp = np.empty(6)
-    k = np.empty((4, 6))
+    mu, re, j2, omega_e, ballistic = (params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E],
+                                      params[FM_BALLISTIC])
+    y = y0[PAIR_CHASER:PAIR_CHASER + N_BODY].copy()
+    tmp = np.empty(N_BODY)
+    k = np.empty((4, N_BODY))
     for i in range(n):
         for s in range(4):
             if s == 0:
-                for j in range(6):
+                for j in range(N_BODY):
                     tmp[j] = y[j]
             else:
                 c = h if s == 3 else 0.5 * h
-                for j in range(6):
+                for j in range(N_BODY):
                     tmp[j] = y[j] + c * k[s - 1, j]
             r = stages[i, s]
-            t0, t1, t2 = _hill_to_eci(a_hill_m_s2, r[0], r[1], r[2], r[3], r[4], r[5])
-            c_acc = _accel(tmp[0], tmp[1], tmp[2], tmp[3], tmp[4], tmp[5], mu, re, j2, omega_e,
-                           ballistic, table, corotating, 1.0, 1.0)
-            k[s, 0], k[s, 1], k[s, 2] = tmp[3], tmp[4], tmp[5]
-            k[s, 3], k[s, 4], k[s, 5] = c_acc[0] + t0, c_acc[1] + t1, c_acc[2] + t2
-        for j in range(6):
+            t0, t1, t2 = _hill_to_eci(a_hill_m_s2, r[B_RX], r[B_RY], r[B_RZ], r[B_VX], r[B_VY], r[B_VZ])
+            c_acc = _accel(tmp[B_RX], tmp[B_RY], tmp[B_RZ], tmp[B_VX], tmp[B_VY], tmp[B_VZ], mu, re, j2,
+                           omega_e, ballistic, table, corotating, 1.0, 1.0)
+            k[s, B_RX], k[s, B_RY], k[s, B_RZ] = tmp[B_VX], tmp[B_VY], tmp[B_VZ]
+            k[s, B_VX], k[s, B_VY], k[s, B_VZ] = c_acc[0] + t0, c_acc[1] + t1, c_acc[2] + t2
+        for j in range(N_BODY):
             y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-    out = np.empty(12)
-    out[0:6] = y
-    out[6:12] = y_ref_final
+    out = np.empty(N_PAIR)
+    out[PAIR_CHASER:PAIR_CHASER + N_BODY] = y
+    out[PAIR_REFERENCE:PAIR_REFERENCE + N_BODY] = y_ref_final
     return out

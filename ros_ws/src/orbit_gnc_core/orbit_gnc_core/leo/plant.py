@@ -13,6 +13,7 @@ import numpy as np
 from ..dynamics.frames import hill_dcm, hill_to_eci_state
 from ..dynamics.integrators import dop853_propagate, rk4_propagate
 from ..dynamics.kepler import elements_to_rv
+from ..saturation import saturate_thrust
 from ..validation import require_choice, require_positive, require_vector
 from .fast_frames import hill_relative_from_pair
 from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_chaser, \
@@ -104,11 +105,7 @@ class LeoPlant:
     # -- stepping -----------------------------------------------------------
     def saturate(self, u_hill_N) -> np.ndarray:
         """Per-axis clip to the thruster limits; non-finite commands become zero thrust."""
-        u = np.asarray(u_hill_N, dtype=float).reshape(3)
-        if not np.isfinite(u).all():
-            return np.zeros(3)
-        # min(max()) is np.clip without its ~5 us of Python dispatch (same values).
-        return np.minimum(np.maximum(u, -self.max_force_N), self.max_force_N)
+        return saturate_thrust(np.asarray(u_hill_N, dtype=float).reshape(3), self.max_force_N)
 
     def prepare_step(self, dt_s: float) -> None:
         """Integrate the reference over the next ``dt_s`` [s] now, ahead of the thrust.

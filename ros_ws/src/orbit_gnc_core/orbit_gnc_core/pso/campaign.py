@@ -14,7 +14,7 @@ import numpy as np
 
 from ..geo.scenario import mu_si
 from ..geo.simulation import initial_state, param_row, simulate_arrays, spec_from_scenario
-from ..geo import kernel as K
+from ..geo import layout as L
 from ..validation import require_int_range
 
 
@@ -24,7 +24,7 @@ def case_seeds(seed: int, n: int) -> list[int]:
 
 
 def case_inputs(sc: dict, case_seed: int, gain_unit: str | None = None):
-    """(y0 (22,), params (23,), draws dict) of one case."""
+    """(y0 (N_STATE,), params (P_COLS,), draws dict) of one case."""
     cfg = sc['campaign']
     unit = gain_unit or cfg['gain_unit']
     spec = spec_from_scenario(sc, 'mc', gains=cfg['gains'], gain_unit=unit, coupling=cfg['coupling'],
@@ -37,21 +37,21 @@ def case_inputs(sc: dict, case_seed: int, gain_unit: str | None = None):
     d_pos = rng.normal(0.0, s['position_m'], 3)
     d_vel = rng.normal(0.0, s['velocity_m_s'], 3)
     f_mass = 1.0 + rng.normal(0.0, s['mass_fraction'])
-    f_gain = 1.0 + rng.normal(0.0, s['gain_fraction'], 12)
+    f_gain = 1.0 + rng.normal(0.0, s['gain_fraction'], L.N_GAINS)
     spec.euler_deg = spec.euler_deg + d_eul
     spec.euler_rates_deg_s = spec.euler_rates_deg_s + d_rate
     spec.rho_offset_m = d_pos
     spec.rho_dot_offset_m_s = d_vel
     spec.mass_kg = float(sc['chaser']['mass_kg']) * f_mass
     p = param_row(sc, spec)
-    p[0:12] *= f_gain
+    p[L.P_GAINS] *= f_gain
     draws = dict(d_euler_deg=d_eul.tolist(), d_rate_deg_s=d_rate.tolist(), d_pos_m=d_pos.tolist(),
                  d_vel_m_s=d_vel.tolist(), mass_factor=float(f_mass), gain_factors=f_gain.tolist())
     return initial_state(sc, spec), p, draws
 
 
 class CampaignProblem:
-    """Picklable batch function rows -> metrics; a row is [y0(22), params(23)]."""
+    """Picklable batch function rows -> metrics; a row is [y0 (N_STATE), params (P_COLS)]."""
 
     def __init__(self, sc: dict, duration_s: float, dt_s: float):
         sim = sc['simulation']
@@ -61,7 +61,7 @@ class CampaignProblem:
                        diverge_radius_m=sim['diverge_radius_m'])
 
     def __call__(self, rows: np.ndarray) -> np.ndarray:
-        _, m, _ = simulate_arrays(rows[:, :K.N_STATE], rows[:, K.N_STATE:], **self.kw)
+        _, m, _ = simulate_arrays(rows[:, :L.N_STATE], rows[:, L.N_STATE:], **self.kw)
         return m
 
 
@@ -92,9 +92,9 @@ def run_case(sc: dict, case_seed: int, gain_unit: str | None = None, duration_s:
 
 def aggregate(metrics: np.ndarray) -> dict:
     """Per metric: mean, std, p5, p50, p95, min, max over the cases where it is defined."""
-    out = {'cases': int(len(metrics)), 'diverged': int(np.sum(metrics[:, 6] > 0)),
-           'approached': int(np.sum(np.isfinite(metrics[:, 0])))}
-    for k, name in enumerate(K.METRIC_NAMES):
+    out = {'cases': int(len(metrics)), 'diverged': int(np.sum(metrics[:, L.M_DIVERGED] > 0)),
+           'approached': int(np.sum(np.isfinite(metrics[:, L.M_APPROACH_TIME])))}
+    for k, name in enumerate(L.METRIC_NAMES):
         if name in ('diverged', 'euler_singular_steps'):
             continue
         v = metrics[:, k][np.isfinite(metrics[:, k])]

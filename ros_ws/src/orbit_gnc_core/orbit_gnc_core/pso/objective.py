@@ -1,7 +1,8 @@
 """The GEO gain-tuning problem: 12 gains -> one batched closed-loop simulation -> cost.
 
 Decision vector (in the chosen gain-unit reading, as the paper's tables are):
-``[K_PF x,y,z, K_DF x,y,z, K_PT x,y,z, K_DT x,y,z]``.
+``[K_PF x,y,z, K_DF x,y,z, K_PT x,y,z, K_DT x,y,z]`` (blocks ``layout.G_*``, the order of the
+kernel parameter row's gain block ``layout.P_GAINS``).
 
 Objective (the paper only says "minimise control effort and fuel"; this one is ours)::
 
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geo import layout as L
 from ..geo.scenario import GAIN_UNITS, mu_si
 from ..geo.simulation import initial_state, param_row, simulate_arrays, spec_from_scenario
 
@@ -48,8 +50,8 @@ class GainProblem:
     def params_for(self, x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x)
         p = np.repeat(self.base_params[None, :], len(x), axis=0)
-        p[:, 0:6] = x[:, 0:6] * self.force_scale
-        p[:, 6:12] = x[:, 6:12]
+        p[:, L.P_FORCE_GAINS] = x[:, L.G_FORCE] * self.force_scale
+        p[:, L.P_TORQUE_GAINS] = x[:, L.G_TORQUE]
         return p
 
     def simulate(self, x: np.ndarray):
@@ -63,9 +65,10 @@ class GainProblem:
 
     def cost_from_metrics(self, m: np.ndarray) -> np.ndarray:
         w_t, w_e, w_a = self.weights
-        t_app = np.where(np.isnan(m[:, 0]), self.duration_s, m[:, 0])
-        j = m[:, 2] + w_t * t_app / 1000.0 + w_e * m[:, 7] / 100.0 + w_a * m[:, 8]
-        return np.where(m[:, 6] > 0, np.inf, j)
+        t_app = np.where(np.isnan(m[:, L.M_APPROACH_TIME]), self.duration_s, m[:, L.M_APPROACH_TIME])
+        j = (m[:, L.M_DELTA_V] + w_t * t_app / 1000.0 + w_e * m[:, L.M_FINAL_RANGE] / 100.0
+             + w_a * m[:, L.M_FINAL_ATT_ERR])
+        return np.where(m[:, L.M_DIVERGED] > 0, np.inf, j)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         _, m, _ = self.simulate(x)
@@ -104,10 +107,10 @@ def gains_to_ros_params(x: np.ndarray, gain_unit: str, meta: dict | None = None)
     s = GAIN_UNITS[gain_unit]
     x = np.asarray(x, float)
     mpc = {'controller': 'pd',
-           'pd_kp_force_N_per_m': [float(v) for v in x[0:3] * s],
-           'pd_kd_force_N_s_per_m': [float(v) for v in x[3:6] * s]}
-    att = {'kp_torque_Nm_per_rad': [float(v) for v in x[6:9]],
-           'kd_torque_Nms_per_rad': [float(v) for v in x[9:12]]}
+           'pd_kp_force_N_per_m': [float(v) for v in x[L.G_KP_FORCE] * s],
+           'pd_kd_force_N_s_per_m': [float(v) for v in x[L.G_KD_FORCE] * s]}
+    att = {'kp_torque_Nm_per_rad': [float(v) for v in x[L.G_KP_TORQUE]],
+           'kd_torque_Nms_per_rad': [float(v) for v in x[L.G_KD_TORQUE]]}
     out = {'/**': {'ros__parameters': {}},
            'orbit_mpc_node': {'ros__parameters': mpc},
            'attitude_pd_node': {'ros__parameters': att}}

@@ -1,0 +1,87 @@
+"""How the plant node advances time: lockstep or real time, each owning its bookkeeping.
+
+Both hand the node ``{controller name: vector or None}`` for the step (None: coast
+that actuator) and count what they had to coast; the node integrates and publishes.
+
+* :class:`LockstepStepping`: one step per complete set of commands answering the
+  state's stamp (:class:`~orbit_gnc.ros.lockstep.LockstepGate`: resend, timeout,
+  lost controllers, absent nodes).
+* :class:`RealtimeStepping`: a wall-clock timer at ``rate_factor``; the latest
+  command of each controller is held (ZOH) until it is older than ``stale_timeout_s``.
+"""
+from __future__ import annotations
+
+from orbit_gnc.ros.conversions import seconds_to_ns
+from orbit_gnc.ros.lockstep import LockstepGate
+
+
+class LockstepStepping:
+    """Lockstep: wait for every controller's answer to the state stamped t_k."""
+
+    lockstep = True
+
+    def __init__(self, controllers, p: dict):
+        self.gate = LockstepGate(controllers, p['command_timeout_s'], p['lost_wait_s'],
+                                 p['resend_period_s'])
+
+    def begin(self, t_s: float, now_s: float) -> None:
+        self.gate.begin(seconds_to_ns(t_s), now_s)
+
+    def offer(self, name: str, stamp_ns: int, value, t_s: float) -> str:
+        """'accepted', 'stale' or 'future'."""
+        return self.gate.offer(name, stamp_ns, value)
+
+    def ready(self) -> bool:
+        return self.gate.complete()
+
+    def commands(self, t_s: float) -> dict:
+        return dict(self.gate.received)
+
+
+class RealtimeStepping:
+    """Real time: hold each controller's latest command; coast on a stale or missing one."""
+
+    lockstep = False
+
+    def __init__(self, controllers, p: dict, logger):
+        self.gate = LockstepGate(controllers, p['command_timeout_s'], p['lost_wait_s'],
+                                 p['resend_period_s'])   # its counters: /diagnostics reads alike
+        self.stale_timeout_s = p['stale_timeout_s']
+        self.latest: dict = {}   # name -> (stamp_ns, vector)
+        self.logger = logger
+        self.steps = 0
+
+    def begin(self, t_s: float, now_s: float) -> None:
+        pass
+
+    def offer(self, name: str, stamp_ns: int, value, t_s: float) -> str:
+        if stamp_ns > seconds_to_ns(t_s):
+            return 'future'
+        prev = self.latest.get(name)
+        if prev is not None and stamp_ns < prev[0]:
+            return 'stale'
+        self.latest[name] = (stamp_ns, value)
+        return 'accepted'
+
+    def ready(self) -> bool:
+        return False   # the timer steps, not the commands
+
+    def commands(self, t_s: float) -> dict:
+        """The held commands at t_s; a stale or missing one coasts (counted as lost, once)."""
+        t_ns, stale_ns = seconds_to_ns(t_s), seconds_to_ns(self.stale_timeout_s)
+        out = {}
+        for name in self.gate.controllers:
+            cmd = self.latest.get(name)
+            if cmd is None or t_ns - cmd[0] > stale_ns:
+                out[name] = None
+                if self.steps > 0 and name not in self.gate.lost:
+                    self.gate.lost.add(name)
+                    self.gate.timeouts += 1
+                    self.logger.warn(f'{name} command stale or missing: coasting')
+            else:
+                out[name] = cmd[1]
+                if name in self.gate.lost:
+                    self.gate.lost.discard(name)
+                    self.gate.recoveries += 1
+        self.steps += 1
+        return out

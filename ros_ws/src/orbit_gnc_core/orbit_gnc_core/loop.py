@@ -1,0 +1,87 @@
+"""The in-process closed loop over the mission ports: what the node graph must equal.
+
+Each step, for each spacecraft: the plant's signals at t_k go to each law in role
+order (position first: the attitude law may read the held thrust), then the plant
+integrates to t_k+1 with the commands held. The same objects, inputs and order as
+``orbit_sim_node`` and the controller nodes, so a lockstep graph run equals this
+loop bit for bit (``test_graph_formation.py``, ``test_graph_lockstep.py``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .formation import members
+from .missions import mission_of
+
+
+@dataclass
+class MemberRun:
+    """One spacecraft's run: rows at t_0..t_N; per-step blocks hold N rows (commands)."""
+
+    name: str
+    scenario: dict
+    t_s: np.ndarray
+    blocks: dict          # {block name: array}, as the plant node's result holds them
+    extras: dict          # the plant's result extras (e.g. GEO kernel parameters)
+    status: list          # the position law's status per step
+
+    def result(self) -> dict:
+        """The plant node's result layout (``t_s`` and the blocks), for the mission's metrics."""
+        return {'t_s': self.t_s, **self.blocks, **self.extras}
+
+
+def _defaults(mission, role: str, sc: dict) -> dict:
+    case = {s.name: s.default for s in mission.case_params(role, sc)}
+    return {**case, **{s.name: s.default for s in mission.params(role, sc, case)}}
+
+
+def run_loop(sc: dict, duration_s: float | None = None, progress=None) -> list[MemberRun]:
+    """Run every spacecraft of ``sc`` for ``duration_s`` [s] (default: the scenario's)."""
+    runs = []
+    for name, msc in members(sc):
+        mission = mission_of(msc)
+        plant = mission.build_plant(msc, _defaults(mission, 'plant', msc))
+        roles = mission.roles(msc)
+        laws = {r: mission.build_law(r, msc, _defaults(mission, r, msc)) for r in roles}
+        dt, length = mission.timing(msc, _defaults(mission, 'plant', msc))
+        runs.append((name, msc, plant, laws))
+    topics = {c.topic: c.role for c in mission.commands}   # a command as a law's input
+    n = int(round((duration_s if duration_s is not None else length) / dt))
+    logs = [dict(rows=[[0.0, *_flat(plant.log_row(None))]], status=[]) for *_, plant, _ in runs]
+    for k in range(n):
+        for (name, msc, plant, laws), log in zip(runs, logs):
+            t = plant.t_s
+            commands = {}
+            for role, law in laws.items():
+                values = {i: commands[topics[i]] if i in topics else plant.read(i) for i in law.inputs}
+                out = law.command(t, values)
+                commands[role] = np.asarray(out.value, dtype=float)
+                if role == 'position':
+                    log['status'].append(out.status)
+                law.idle()
+            plant.prepare_step(dt)
+            applied = plant.step(commands, dt)
+            log['rows'].append([plant.t_s, *_flat(plant.log_row(applied))])
+        if progress is not None:
+            progress.update(1)
+    return [_member_run(name, msc, plant, log) for (name, msc, plant, _), log in zip(runs, logs)]
+
+
+def _flat(row) -> list[float]:
+    out = []
+    for block in row:
+        out.extend(block)
+    return out
+
+
+def _member_run(name, msc, plant, log) -> MemberRun:
+    rows = np.asarray(log['rows'], dtype=float)
+    blocks, col = {}, 1
+    per_step = set(plant.per_step_blocks())
+    for block, width in plant.log_blocks():
+        values = rows[:, col:col + width]
+        blocks[block] = values[1:] if block in per_step else values
+        col += width
+    return MemberRun(name, msc, rows[:, 0], blocks, plant.result_extras(), log['status'])
