@@ -67,15 +67,9 @@ def run(args: argparse.Namespace) -> int:
     except InputError as exc:
         print(f'orbit-gnc launch: {exc}', file=sys.stderr)
         return 2
-    import signal
+    from orbit_gnc.graph import stop
 
-    def on_term(signum, frame):  # SIGTERM stops the run as Ctrl-C does: ordered, nodes first
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, on_term)
-    # A launcher started with SIGINT ignored (a background job of a non-interactive shell,
-    # nohup) would otherwise never stop its graph on SIGINT: the supervisor always honours it.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    stop.install()   # SIGTERM stops the run as Ctrl-C does: ordered, nodes first
 
     def say(line):
         print(line, file=sys.stderr, flush=True)

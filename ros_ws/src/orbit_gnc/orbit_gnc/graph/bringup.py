@@ -12,6 +12,7 @@ from pathlib import Path
 
 import yaml
 
+from orbit_gnc.graph import stop
 from orbit_gnc.graph.domain import domain_port_free, graph_environment, nodes_on_domain
 from orbit_gnc.graph.processes import ProcessGroup, executable
 from orbit_gnc.ros.trajectory_log import load_result
@@ -170,7 +171,9 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
                      max_respawns=opts.max_respawns, on_event=on_event)
     try:
         for name, argv in commands:
+            stop.check()   # a signal during start-up (its own raise may be lost in a fork hook)
             group.start(name, argv)
+        stop.check()
         if on_started is not None:
             on_started(group)
         sup.watch(timeout_s=opts.timeout_s)

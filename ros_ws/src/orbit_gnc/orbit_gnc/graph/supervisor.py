@@ -13,6 +13,8 @@ from __future__ import annotations
 import signal
 import time
 
+from orbit_gnc.graph import stop
+
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_DEGRADED = 0, 1, 2, 3
 
 
@@ -59,6 +61,7 @@ class Supervisor:
         """Return when the plant has exited, a node refused its parameters, or on timeout."""
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while deadline is None or time.monotonic() < deadline:
+            stop.check()
             for node in list(self.group.nodes):
                 rc = node.proc.poll()
                 if rc is None or node.proc.pid in self._handled:

@@ -74,6 +74,7 @@ class LawNode(Node):
         self.pub = flow_publisher(self, WrenchStamped, f'orbit/{self.port.topic}', COMMAND_QOS)
         # /diagnostics is absolute, as diagnostic_updater's: one aggregated topic for the graph
         self.pub_diag = flow_publisher(self, diag.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        self.single_input = tuple(self.law.inputs) == (self.port.answers,)
         self._subscribe_inputs()
         self.create_timer(p['diagnostics_period_s'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -131,7 +132,10 @@ class LawNode(Node):
         if self.last_done_ns is not None and stamp_ns < self.last_done_ns:
             self.skips.old(stamp_ns, self.last_done_ns)
             return   # an old state: the plant has moved on
-        self._offer(stamp_ns, self.port.answers, value(sample))
+        if self.single_input:   # nothing to pair: answer at once
+            self._command(stamp_ns, {self.port.answers: value(sample)})
+        else:
+            self._offer(stamp_ns, self.port.answers, value(sample))
 
     def _offer(self, stamp_ns: int, key: str, value) -> None:
         """Keep one input of step ``stamp_ns``; compute once all the law's inputs are in."""
