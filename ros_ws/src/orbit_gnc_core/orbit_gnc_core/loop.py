@@ -46,27 +46,37 @@ def run_loop(sc: dict, duration_s: float | None = None, progress=None) -> list[M
         roles = mission.roles(msc)
         laws = {r: mission.build_law(r, msc, _defaults(mission, r, msc)) for r in roles}
         dt, length = mission.timing(msc, _defaults(mission, 'plant', msc))
-        runs.append((name, msc, plant, laws))
-    topics = {c.topic: c.role for c in mission.commands}   # a command as a law's input
+        runs.append((name, msc, plant, laws, mission))
     n = int(round((duration_s if duration_s is not None else length) / dt))
-    logs = [dict(rows=[[0.0, *_flat(plant.log_row(None))]], status=[]) for *_, plant, _ in runs]
+    logs = [dict(rows=[[0.0, *_flat(r[2].log_row(None))]], status=[]) for r in runs]
     for k in range(n):
-        for (name, msc, plant, laws), log in zip(runs, logs):
-            t = plant.t_s
-            commands = {}
-            for role, law in laws.items():
-                values = {i: commands[topics[i]] if i in topics else plant.read(i) for i in law.inputs}
-                out = law.command(t, values)
-                commands[role] = np.asarray(out.value, dtype=float)
-                if role == 'position':
-                    log['status'].append(out.status)
-                law.idle()
-            plant.prepare_step(dt)
-            applied = plant.step(commands, dt)
+        for (name, msc, plant, laws, mission), log in zip(runs, logs):
+            outputs, applied = control_step(mission, plant, laws, dt)
+            log['status'].append(outputs['position'].status if 'position' in outputs else 'ok')
             log['rows'].append([plant.t_s, *_flat(plant.log_row(applied))])
         if progress is not None:
             progress.update(1)
-    return [_member_run(name, msc, plant, log) for (name, msc, plant, _), log in zip(runs, logs)]
+    return [_member_run(r[0], r[1], r[2], log) for r, log in zip(runs, logs)]
+
+
+def control_step(mission, plant, laws: dict, dt_s: float):
+    """One step of one spacecraft: each law in role order, then the plant with the commands held.
+
+    A law input named as a command topic (``thrust_cmd``) is that role's command of this
+    step, as the attitude node receives the position node's command over DDS. Returns
+    ({role: LawOutput}, {role: applied command}).
+    """
+    topics = {c.topic: c.role for c in mission.commands}
+    t = plant.t_s
+    commands, outputs = {}, {}
+    for role, law in laws.items():
+        values = {i: commands[topics[i]] if i in topics else plant.read(i) for i in law.inputs}
+        out = law.command(t, values)
+        commands[role] = np.asarray(out.value, dtype=float)
+        outputs[role] = out
+        law.idle()
+    plant.prepare_step(dt_s)
+    return outputs, plant.step(commands, dt_s)
 
 
 def _flat(row) -> list[float]:

@@ -19,9 +19,10 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.authority import CommandAuthority, NodeWatch
-from orbit_gnc.ros.conversions import ns_to_stamp, seconds_to_ns
+from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.flow import FlowControl, FlowPublisher
 from orbit_gnc.ros.plant_params import plant_node_specs
+from orbit_gnc.ros.plant_report import graph_ready, node_path, plant_diagnostics, run_summary
 from orbit_gnc.ros.plant_run import PlantRecord, finish_wait
 from orbit_gnc.ros.qos import CLOCK_QOS, DIAGNOSTICS_QOS
 from orbit_gnc.ros.spin import run
@@ -115,44 +116,12 @@ class OrbitSimNode(Node):
         elif name == 'rate_factor' and self.step_timer is not None:
             self.step_timer.timer_period_ns = int(self.dt_s / value * 1e9)
 
-    def _all_publishers(self):
+    def all_publishers(self):
         return [pub for v in self.vehicles for pub in v.publishers()] + [self.pub_clock, self.pub_diag]
 
     # -- start-up -----------------------------------------------------------
     def _graph_ready(self) -> bool:
-        """Every controller matched both ways, every law input matched, and the recorder."""
-        extra = self.params.values['wait_for_subscribers']
-        for v in self.vehicles:
-            for c, port in v.ports.items():
-                if v.subs[c].get_publisher_count() < 1:
-                    return False
-            needed = {}
-            for port in v.ports.values():
-                needed[port.answers] = needed.get(port.answers, 0) + 1
-            needed['relative_state'] = needed.get('relative_state', 0) + extra
-            for sig, n in needed.items():
-                if v.pubs[sig].get_subscription_count() < n:
-                    return False
-            for sig in v.essential:
-                pub = v.pubs[sig.name]
-                if pub.get_subscription_count() < self.count_subscribers(pub.topic_name):
-                    return False
-        return self._recorder_ready()
-
-    def _recorder_ready(self) -> bool:
-        """The recorder (``record_node``) has matched every plant and command topic."""
-        rec = self.params.values['record_node']
-        if not rec:
-            return True
-        ns = self.get_namespace()
-        topics = [pub.topic_name for pub in self._all_publishers()]
-        topics += [v.subs[c].topic_name for v in self.vehicles for c in v.controllers]
-        for topic in topics:
-            if not any((s.node_name, s.node_namespace) == (rec, ns)
-                       for s in self.get_subscriptions_info_by_topic(topic)):
-                return False
-        return all(pub.get_subscription_count() >= self.count_subscribers(pub.topic_name)
-                   for pub in self._all_publishers())
+        return graph_ready(self)
 
     def _start(self) -> None:
         self.started = True
@@ -201,39 +170,7 @@ class OrbitSimNode(Node):
                     v.publish(sig, t_ns)
 
     def _publish_diagnostics(self) -> None:
-        values = {'step': self.k, 't_s': self.vehicles[0].plant.t_s, 'coast_steps': self.coast_steps,
-                  'timeouts': self.gate.timeouts, 'recoveries': self.gate.recoveries,
-                  'lost_controllers': ','.join(sorted(self.gate.lost)) or 'none',
-                  'dt_s': self.dt_s, 'n_steps': self.n_steps, 'run_state': self.run_state,
-                  'publish_waits': self.flow.waits, 'dropped_messages': self.flow.dropped,
-                  'lost_nodes': ','.join(sorted(_path(*n) for n in self.watch.lost)) or 'none',
-                  'mission': self.mission.name, 'spacecraft': len(self.vehicles),
-                  **self.authority.values()}
-        for v in self.vehicles:
-            prefix = f'{v.member}/' if v.member else ''
-            values[f'{prefix}applied_thrust_N'] = ' '.join(f'{u:.6g}' for u in v.plant.applied_summary())
-        for name, chk in self.checkers.items():
-            values.update({f'{name}_{k}': n for k, n in chk.counts().items()})
-        level, message = self._diagnostics_message()
-        self.pub_diag.publish(diag.array(ns_to_stamp(seconds_to_ns(self.vehicles[0].plant.t_s)), [
-            diag.status('orbit_sim_node: plant', level, message, values, 'orbit_sim_node')]))
-
-    def _diagnostics_message(self) -> tuple[int, str]:
-        rejected = sum(sum(c.rejected.values()) for c in self.checkers.values())
-        intruders = self.authority.active_intruders()
-        problem = self.gate.lost or self.warn or intruders or self.watch.lost or self.flow.dropped
-        message = self.warn or (f'{rejected} commands rejected' if rejected else 'nominal')
-        if self.flow.dropped:
-            message = f'{self.flow.dropped} samples dropped (a reader too slow): {self.flow.dropped_by_topic}'
-        if self.watch.lost:
-            message = f"node lost: {','.join(sorted(_path(*n) for n in self.watch.lost))}"
-        if intruders:
-            message = f"commands refused: unexpected publisher {','.join(intruders)}"
-        if self.gate.lost:
-            lost = sorted(self.gate.lost)
-            message = (f"controller lost: {','.join(lost)} "
-                       f"({','.join(_path(*self.source_of[c]) for c in lost)}); coasting")
-        return (diag.WARN if problem else diag.OK), message
+        self.pub_diag.publish(plant_diagnostics(self))
 
     # -- stepping -----------------------------------------------------------
     def _poll(self) -> None:
@@ -246,7 +183,7 @@ class OrbitSimNode(Node):
             self.gate.absent = {c for c in self.controllers if self.source_of[c] in self.watch.lost
                                 or not self.authority.trusted[c]}
         if self.watch.lost and not self.warn_lost_logged:
-            self.get_logger().warn(f'node lost: {sorted(_path(*n) for n in self.watch.lost)}')
+            self.get_logger().warn(f'node lost: {sorted(node_path(*n) for n in self.watch.lost)}')
         self.warn_lost_logged = bool(self.watch.lost)
         if not self.started:
             if self._graph_ready():
@@ -338,7 +275,7 @@ class OrbitSimNode(Node):
         self._publish_diagnostics()
         finish_wait(self, 10.0 if self.params.values['record_node'] else 2.0)
         self.trace.dump()
-        self.record.close(self._summary())
+        self.record.close(run_summary(self))
         self.get_logger().info(f'run complete: {self.k} steps, t = {self.vehicles[0].plant.t_s:g} s')
         self.done_future.set_result(self.k)
 
@@ -350,27 +287,8 @@ class OrbitSimNode(Node):
         self._publish_diagnostics()
         finish_wait(self, 3.0)  # within the launcher's 5 s grace
         self.stepping_wall_s = self._now() - getattr(self, 'stepping_since_s', self._now())
-        self.record.close(self._summary())
+        self.record.close(run_summary(self))
 
-    def _summary(self) -> dict:
-        return {
-            'scenario': self.sc['name'], 'mission': self.mission.name,
-            'mode': self.params.values['mode'], 'dt_s': self.dt_s, 'steps': self.k,
-            'n_steps': self.n_steps, 'coast_steps': self.coast_steps, 'timeouts': self.gate.timeouts,
-            'recoveries': self.gate.recoveries,
-            'commands': {n: c.counts() for n, c in self.checkers.items()},
-            'stepping_wall_s': self.stepping_wall_s,
-            'publish_waits': self.flow.waits, 'dropped_messages': self.flow.dropped,
-            'dropped_by_topic': self.flow.dropped_by_topic,
-            'unacked_topics': getattr(self, 'unacked_topics', []),
-            'lost_nodes': sorted(_path(*n) for n in self.watch.ever_lost), **self.authority.values(),
-        }
-
-
-def _path(name: str, namespace: str) -> str:
-    """A node's name as the console shows it: ``orbit_mpc_node`` or ``/sat1/orbit_mpc_node``."""
-    ns = namespace.rstrip('/')
-    return f'{ns}/{name}' if ns else name
 
 
 def main(args=None) -> int:

@@ -8,6 +8,7 @@ mission plant's named blocks; ``result.json`` holds the summary and the layouts
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 from rclpy.duration import Duration
@@ -62,10 +63,10 @@ def finish_wait(node, budget_s: float) -> None:
     heartbeats (up to seconds apart), so the wait is bounded by ``budget_s`` [s] in all;
     topics still unacknowledged are kept in ``node.unacked_topics`` and logged.
     """
-    deadline = node._now() + budget_s
+    deadline = time.monotonic() + budget_s
     node.unacked_topics = []
-    for pub in node._all_publishers():
-        left = max(deadline - node._now(), 0.0)
+    for pub in node.all_publishers():
+        left = max(deadline - time.monotonic(), 0.0)
         if not pub.wait_for_all_acked(Duration(seconds=left)):
             node.unacked_topics.append(pub.topic_name)
     if node.unacked_topics:

@@ -10,8 +10,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..validation import require_positive
-from .disturbance import DisturbanceModel
-from .plant import LeoPlant
 
 
 @dataclass
@@ -35,27 +33,35 @@ class Trajectory:
 
 
 def run_closed_loop(sc: dict, controller, duration_s: float | None = None, progress=None) -> Trajectory:
-    """Simulate ``controller`` on the scenario's plant for ``duration_s`` [s] (default: the scenario's)."""
-    plant = LeoPlant.from_scenario(sc)
-    dist = DisturbanceModel(plant.force_model)
+    """Simulate ``controller`` on the scenario's plant for ``duration_s`` [s] (default: the scenario's).
+
+    Runs through the mission ports (:func:`orbit_gnc_core.loop.control_step` on the LEO
+    plant port), as the node graph does; the controller's feed-forward reads the plant's
+    reference orbit.
+    """
+    from ..loop import control_step
+    from ..missions import get_mission
+    from ..missions.leo.laws import ControllerLaw
+    from ..missions.leo.plant import LeoPlantPort
+
+    mission = get_mission('leo')
+    plant = LeoPlantPort(sc, {'max_force_N': sc['thrusters']['max_force_N']})
+    laws = {'position': ControllerLaw(sc, controller)}
     dt = require_positive('simulation.control_dt_s', sc['simulation']['control_dt_s'])
     duration = require_positive('simulation.duration_s', duration_s or sc['simulation']['duration_s'])
     n_steps = int(round(duration / dt))
     t, xs, us, ucmd, stat, solve, infos = [], [], [], [], [], [], []
     for _ in range(n_steps):
-        x = plant.relative_state_hill()
-        r_ref, v_ref = plant.reference_eci()
-        out = controller.command(plant.t_s, x, dist.hill_accel(r_ref, v_ref, x))
-        applied = plant.saturate(out.u_hill_N)
         t.append(plant.t_s)
-        xs.append(x)
-        ucmd.append(np.asarray(out.u_hill_N, dtype=float))
-        us.append(applied)
+        xs.append(plant.read('relative_state'))
+        outputs, applied = control_step(mission, plant, laws, dt)
+        out = outputs['position']
+        ucmd.append(np.asarray(out.value, dtype=float))
+        us.append(applied['position'])
         stat.append(out.status)
         solve.append(out.info.get('solve_time_ms', np.nan))
         infos.append(out.info)
-        plant.step(applied, dt)
         if progress is not None:
             progress.update(1)
     return Trajectory(np.array(t), np.array(xs), np.array(us), np.array(ucmd), stat,
-                      np.array(solve), plant.relative_state_hill(), infos)
+                      np.array(solve), plant.read('relative_state'), infos)

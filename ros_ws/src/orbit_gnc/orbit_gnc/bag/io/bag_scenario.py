@@ -15,6 +15,24 @@ from orbit_gnc.bag.io.errors import BagError
 RECORD = 'orbit_gnc_scenario'
 
 
+def _legacy(path: Path, text: str) -> dict:
+    """A bag recorded before scenarios named their mission (2026-12-15): the one mission
+    whose schema takes the stored scenario (tried in turn; none or several: refused)."""
+    from orbit_gnc_core.missions import available_missions
+    from orbit_gnc_core.scenario import load_scenario
+
+    fits = []
+    for mission in available_missions():
+        try:
+            fits.append(load_scenario(path, {'mission': mission}))
+        except ValueError:
+            continue
+    if len(fits) != 1:
+        raise BagError(f'{path.name}: the stored scenario names no mission and fits '
+                       f'{len(fits)} of {available_missions()}: pass --scenario NAME')
+    return fits[0]
+
+
 def scenario_of(bag: Bag, override: str | None = None) -> dict:
     """Return the scenario dict of ``bag`` (or of ``override``, a name or path).
 
@@ -34,7 +52,12 @@ def scenario_of(bag: Bag, override: str | None = None) -> dict:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / f"{rec.get('name') or 'scenario'}.yaml"
             path.write_text(rec['yaml'], encoding='utf-8')
-            return load_scenario(path)
+            try:
+                return load_scenario(path)
+            except ValueError as exc:
+                if "missing key 'mission'" not in str(exc):
+                    raise
+                return _legacy(path, rec['yaml'])
     except BagError:
         raise
     except (FileNotFoundError, ValueError, KeyError, TypeError) as exc:

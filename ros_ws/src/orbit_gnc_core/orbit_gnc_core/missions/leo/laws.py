@@ -110,3 +110,30 @@ class LeoAttitudeLaw:
 
     def warm_up(self) -> None:
         pass
+
+
+class ControllerLaw:
+    """A given controller object as a position law, fed the plant's reference for its
+    feed-forward: what :func:`orbit_gnc_core.leo.simulation.run_closed_loop` (experiments,
+    sweeps) steps through the ports."""
+
+    inputs = ('relative_state', 'reference_eci')
+
+    def __init__(self, sc: dict, controller):
+        from ...leo.disturbance import DisturbanceModel
+        self.controller = controller
+        self.dist = DisturbanceModel.from_scenario(sc)
+
+    def command(self, t_s: float, values: dict) -> LawOutput:
+        x, ref = values['relative_state'], values['reference_eci']
+        out = self.controller.command(t_s, x, self.dist.hill_accel(ref[:3], ref[3:], x))
+        return LawOutput(out.u_hill_N, out.status, out.info)
+
+    def idle(self) -> None:
+        pass
+
+    def update(self, values: dict) -> None:
+        raise ValueError('a given controller object has no parameters to update')
+
+    def warm_up(self) -> None:
+        pass
