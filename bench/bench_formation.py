@@ -11,6 +11,7 @@ Run:  .venv/bin/python bench/bench_formation.py [--sizes 1 2 4 8] [--steps 300] 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
@@ -34,6 +35,7 @@ def in_process_steps_per_s(path: Path, steps: int) -> float:
     from orbit_gnc_core.scenario import load_scenario
 
     sc = load_scenario(str(path))
+    run_loop(sc, duration_s=60.0 * 5)   # warm-up: numba's cache load and OSQP's first solves
     t0 = time.perf_counter()
     run_loop(sc, duration_s=60.0 * steps)
     return steps / (time.perf_counter() - t0)
@@ -53,6 +55,8 @@ def main(argv=None) -> int:
     ap.add_argument('--steps', type=int, default=300, help='lockstep steps per run (60 s each)')
     ap.add_argument('--repeat', type=int, default=1, help='DDS runs per size (median shown)')
     args = ap.parse_args(argv)
+    print(f'load average before the run: {os.getloadavg()[0]:.2f} (2 cores); steps/s are formation '
+          f'steps (every spacecraft once)')
     with tempfile.TemporaryDirectory() as tmp:
         print(f'{"spacecraft":>10}{"in-process steps/s":>20}{"DDS steps/s":>14}'
               f'{"DDS spacecraft-steps/s":>24}{"vs 1":>7}')

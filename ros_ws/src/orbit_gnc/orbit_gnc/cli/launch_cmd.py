@@ -22,8 +22,9 @@ def register(subparsers) -> None:
                    help='real-time mode at FACTOR x wall clock (lockstep when absent)')
     p.add_argument('--bag', metavar='PATH', help='record every topic to this rosbag2 (MCAP) folder')
     p.add_argument('--domain-id', type=int, metavar='N', help='ROS_DOMAIN_ID (default: a free one)')
-    p.add_argument('--controller', choices=('mpc', 'lqr', 'lqr_saturated', 'pd'),
-                   help="override the scenario's position controller")
+    p.add_argument('--controller', metavar='KIND',
+                   help="override the scenario's position law (LEO: mpc, lqr, lqr_saturated, pd, ...; "
+                        "checked against the scenario's mission)")
     p.add_argument('--params-file', metavar='FILE',
                    help='ROS 2 parameter YAML for the controllers (e.g. the gains of orbit-gnc tune geo)')
     p.add_argument('--run-dir', metavar='DIR',
@@ -34,6 +35,11 @@ def register(subparsers) -> None:
                    help='restart a controller that dies (at most 3 times each); control resumes')
     p.add_argument('--json', action='store_true',
                    help='print the summary as JSON on stdout (events go to stderr)')
+    p.add_argument('--foxglove', nargs='?', const='8765', metavar='PORT',
+                   help='serve the run to the Foxglove app over WebSocket on PORT (default 8765; 0: '
+                        'a free one): every topic, a 3-D scene, a layout file (docs/foxglove.md)')
+    p.add_argument('--quiet', action='store_true',
+                   help='no progress bar (it is shown on simulated time only when stderr is a terminal)')
     p.set_defaults(func=run)
 
 
@@ -46,6 +52,12 @@ def _check(args) -> str | None:
         return f'--rate={args.rate} is invalid: allowed a finite number > 0'
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         return f'--domain-id={args.domain_id} is invalid: allowed [0, 232]'
+    if getattr(args, 'foxglove', None) is not None:
+        from orbit_gnc.foxglove.server import PortError, parse_port
+        try:
+            args.foxglove = parse_port(args.foxglove, pick_free=True)
+        except PortError as exc:
+            return str(exc)
     return None
 
 
@@ -61,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
     opts = RunOptions(args.scenario, args.duration, args.rate, args.bag, args.domain_id,
                       args.controller, run_dir=args.run_dir, params_file=args.params_file,
                       keep_run_dir=args.keep_run_dir, respawn=args.respawn)
+    opts.foxglove_port = args.foxglove
     from orbit_gnc.graph.preflight import InputError, preflight
     try:
         preflight(opts)  # every input checked before any process starts
@@ -74,15 +87,25 @@ def run(args: argparse.Namespace) -> int:
     def say(line):
         print(line, file=sys.stderr, flush=True)
 
+    if opts.foxglove_port is not None:
+        from orbit_gnc.foxglove.layout import kind_for, path_of
+        from orbit_gnc.graph.bringup import prepare_scenario
+        say(f'foxglove: open connection ws://localhost:{opts.foxglove_port} in the Foxglove app, '
+            f'layout {path_of(kind_for(prepare_scenario(opts)))}')
+    bar = _progress_bar(args)
     try:
         res = run_graph(opts, on_event=say, on_started=lambda g: say(
-            f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']}"))
+            f"launched {', '.join(n.name for n in g.nodes)} on ROS_DOMAIN_ID={g.env['ROS_DOMAIN_ID']}"),
+            on_progress=bar.update if bar is not None else None)
     except (FileNotFoundError, ValueError) as exc:
         say(f'orbit-gnc launch: {exc}')
         return 2
     except KeyboardInterrupt:
         say('interrupted: all nodes stopped')
         return 130
+    finally:
+        if bar is not None:
+            bar.close()
     if res.returncode == 2:
         return 2
     if res.result is None or res.returncode == 1:
@@ -96,6 +119,32 @@ def run(args: argparse.Namespace) -> int:
     if res.degraded:
         say('run DEGRADED: ' + '; '.join(res.degraded))
     return res.returncode
+
+
+class _Progress:
+    """A tqdm bar on the plant's steps (simulated time), fed by the supervisor's polls."""
+
+    def __init__(self):
+        self.bar = None
+
+    def update(self, k: int, n: int, dt_s: float) -> None:
+        from tqdm import tqdm
+
+        if self.bar is None:
+            self.bar = tqdm(total=n * dt_s, unit='sim s', desc='simulated', file=sys.stderr,
+                            dynamic_ncols=True, leave=False)
+        self.bar.update(min(k, n) * dt_s - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _progress_bar(args):
+    """The progress bar, or None with --quiet, --json or when stderr is not a terminal."""
+    if args.quiet or not sys.stderr.isatty():
+        return None
+    return _Progress()
 
 
 def _fmt(v) -> str:

@@ -21,6 +21,7 @@ PLANT = 'orbit_sim_node'
 POSITION = 'orbit_mpc_node'
 ATTITUDE = 'attitude_pd_node'
 RECORDER = 'mcap_recorder_node'
+FOXGLOVE = 'foxglove_bridge_node'   # --foxglove: a viewer, never waited for
 
 
 @dataclass
@@ -43,6 +44,7 @@ class RunOptions:
     max_respawns: int = 3              # per node
     timeout_s: float = 3600.0
     overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
+    foxglove_port: int | None = None   # serve the run to Foxglove on this port (foxglove_bridge_node)
 
 
 class DomainBusyError(ValueError):
@@ -108,6 +110,8 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
     cmds = []
     if opts.bag:
         cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag, 'scenario_yaml': str(sc_path)})))
+    if opts.foxglove_port is not None:
+        cmds.append((FOXGLOVE, [executable(FOXGLOVE)] + _ros_args({'port': opts.foxglove_port})))
     params_file = ['--params-file', opts.params_file] if opts.params_file else []
     for member, msc in members(sc):
         ns = ['-r', f'__ns:=/{member}'] if member else []
@@ -133,12 +137,13 @@ def _qualified(name: str, member: str) -> str:
     return f'{member}/{name}' if member else name
 
 
-def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
+def run_graph(opts: RunOptions, on_started=None, on_event=None, on_progress=None) -> RunResult:
     """Start the graph, supervise it until the plant finishes (or Ctrl-C), stop everything.
 
     ``on_started(group)`` is called once all processes are up (tests use it to
     kill a node); ``on_event(line)`` gets each supervision event as it happens
-    (a node died, was restarted, the bag was verified). Always leaves no
+    (a node died, was restarted, the bag was verified); ``on_progress(k, n, dt_s)`` the
+    plant's step count about once a second (read from ``<result>.progress``). Always leaves no
     process behind; the temp run dir is removed unless kept or the run failed.
     """
     from orbit_gnc.graph.supervisor import Supervisor, finish_record, judge
@@ -166,9 +171,10 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None) -> RunResult:
                 f'(a free one is picked)')
     group = ProcessGroup(env, run_dir / 'logs')
     commands = node_commands(sc_path, sc, opts, result_path)
-    controllers = [name for name, _ in commands if name not in (PLANT, RECORDER)]
+    controllers = [name for name, _ in commands if name not in (PLANT, RECORDER, FOXGLOVE)]
     sup = Supervisor(group, PLANT, respawnable=set(controllers) if opts.respawn else set(),
-                     max_respawns=opts.max_respawns, on_event=on_event)
+                     max_respawns=opts.max_respawns, on_event=on_event,
+                     progress=(result_path.with_suffix('.progress'), on_progress) if on_progress else None)
     try:
         for name, argv in commands:
             stop.check()   # a signal during start-up (its own raise may be lost in a fork hook)

@@ -39,8 +39,11 @@ class Supervisor:
     on_event : called with each event line as it happens (console)
     """
 
-    def __init__(self, group, plant: str, respawnable=(), max_respawns: int = 3, on_event=None):
+    def __init__(self, group, plant: str, respawnable=(), max_respawns: int = 3, on_event=None,
+                 progress=None):
         self.group = group
+        self.progress = progress      # (file the plant writes 'k n dt_s' to, callback) or None
+        self._next_progress = 0.0
         self.plant = plant
         self.respawnable = set(respawnable)
         self.max_respawns = max_respawns
@@ -62,6 +65,7 @@ class Supervisor:
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while deadline is None or time.monotonic() < deadline:
             stop.check()
+            self._report_progress()
             for node in list(self.group.nodes):
                 rc = node.proc.poll()
                 if rc is None or node.proc.pid in self._handled:
@@ -76,6 +80,19 @@ class Supervisor:
                     return
             time.sleep(poll_s)
         self.event(f'timeout: the plant did not finish within {timeout_s:g} s')
+
+    def _report_progress(self) -> None:
+        """Every 0.5 s: the plant's step count (its progress file) to the callback."""
+        now = time.monotonic()
+        if self.progress is None or now < self._next_progress:
+            return
+        self._next_progress = now + 0.5
+        path, callback = self.progress
+        try:
+            k, n, dt_s = path.read_text().split()
+            callback(int(k), int(n), float(dt_s))
+        except (OSError, ValueError):
+            pass   # not written yet, or caught mid-write: the next poll reads it
 
     def _on_death(self, node, rc: int) -> bool:
         """Handle one dead non-plant node; True when the run must end."""

@@ -171,6 +171,7 @@ class OrbitSimNode(Node):
 
     def _publish_diagnostics(self) -> None:
         self.pub_diag.publish(plant_diagnostics(self))
+        self.record.progress(self.k, self.n_steps, self.dt_s)   # the launcher's progress bar
 
     # -- stepping -----------------------------------------------------------
     def _poll(self) -> None:

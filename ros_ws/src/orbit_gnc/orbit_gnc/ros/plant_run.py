@@ -33,6 +33,15 @@ class PlantRecord:
             log.append((v.plant.t_s,), *v.plant.log_row(None), (now(),))
             self.logs[v.member] = (v, log)
 
+    def progress(self, k: int, n: int, dt_s: float) -> None:
+        """``<result>.progress``: 'k n dt_s', replaced whole (a reader never sees half a line)."""
+        if not self.path:
+            return
+        target = Path(self.path).with_suffix('.progress')
+        tmp = target.with_suffix('.progress.tmp')
+        tmp.write_text(f'{k} {n} {dt_s!r}')
+        tmp.replace(target)
+
     def append(self, vehicle, applied: dict) -> None:
         entry = self.logs.get(vehicle.member)
         if entry is not None:
