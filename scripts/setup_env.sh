@@ -4,6 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+bash scripts/install_chromium.sh   # the HTML report's browser test; never fails (says why it skips)
 py="${PYTHON:-python3}"
 stamp=.venv/.orbit_gnc_installed
 want="$(cat requirements.txt requirements.lock ros_ws/src/*/setup.py | sha256sum | cut -c1-16)"

@@ -23,7 +23,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- pip-only: mcap (no rosdep key; pip install -r requirements.txt) -->
+  <!-- pip-only: mcap, foxglove-sdk (no rosdep key; pip install -r requirements.txt) -->
+  <!-- pip-only: plotly (orbit-gnc report inlines the plotly.js of the pinned wheel) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -9,13 +9,14 @@ NODES = [
     'orbit_mpc_node = orbit_gnc.nodes.orbit_mpc_node:main',
     'attitude_pd_node = orbit_gnc.nodes.attitude_pd_node:main',
     'mcap_recorder_node = orbit_gnc.nodes.mcap_recorder_node:main',
+    'foxglove_bridge_node = orbit_gnc.nodes.foxglove_bridge_node:main',
 ]
 
 setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={'orbit_gnc': ['graph/fastdds_profile.xml']},
+    package_data={'orbit_gnc': ['graph/fastdds_profile.xml', 'foxglove/*.json']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -26,7 +27,8 @@ setup(
     # when a bag's schemas are written (bag/io/msg_definition.py).
     install_requires=['setuptools', 'orbit_gnc_core', 'rclpy', 'builtin_interfaces', 'diagnostic_msgs',
                       'geometry_msgs', 'nav_msgs', 'rcl_interfaces', 'rosgraph_msgs', 'std_msgs',
-                      'numpy', 'pyyaml', 'matplotlib', 'tqdm', 'mcap', 'rosbags'],
+                      'numpy', 'pyyaml', 'matplotlib', 'tqdm', 'mcap', 'rosbags',
+                      'foxglove-sdk', 'plotly'],
     zip_safe=True,
     maintainer='orbit_gnc developers',
     maintainer_email='dev@orbit-gnc.invalid',

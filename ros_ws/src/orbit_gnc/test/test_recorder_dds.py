@@ -161,7 +161,8 @@ def test_play_to_a_subscriber_reproduces_the_bag(recorded, tmp_path):
     assert 0.3 * span_a <= span_b <= 0.5 * span_a + 1.0
 
 
-def test_play_clock_publishes_bag_time(recorded, tmp_path):
+def test_play_clock_publishes_sim_time(recorded, tmp_path):
+    """--clock carries the headers' time base (issue 12), not the recorder's wall clock."""
     bag_a, _, _ = recorded
     env = _env()
     bag_b = tmp_path / 'clocked'
@@ -179,5 +180,10 @@ def test_play_clock_publishes_bag_time(recorded, tmp_path):
     clocks = [decode(m.data, m.type_name).clock for m in open_bag(bag_b).messages({'/clock'})]
     ns = [c.sec * 1_000_000_000 + c.nanosec for c in clocks]
     assert len(ns) >= 20                       # ~1 s of bag time at 200 Hz
-    assert ns == sorted(ns)                    # monotonic bag time
-    assert a.start_ns <= ns[0] and ns[-1] <= a.end_ns
+    assert ns == sorted(ns)                    # monotonic
+    # Sim time: the header stamps of every stamped topic of the bag (0 .. 3.99 s here),
+    # also those not played (--topics), never the log time (the recorder's wall clock).
+    stamps = [decode(m.data, m.type_name).header.stamp for m in a.messages({'/orbit/relative_state'})]
+    stamps = [s.sec * 1_000_000_000 + s.nanosec for s in stamps]
+    assert min(stamps) <= ns[0] and ns[-1] == max(stamps)
+    assert ns[-1] < a.start_ns

@@ -19,7 +19,7 @@ PACKAGES = ('orbit_gnc_core', 'orbit_gnc')
 # import name -> distribution name, where they differ; a dotted key matches that module and
 # its submodules and wins over the top-level name (``dask.distributed`` is the distributed
 # distribution's, although the dask distribution owns the ``dask`` package).
-DISTRIBUTION = {'yaml': 'pyyaml', 'dask.distributed': 'distributed'}
+DISTRIBUTION = {'yaml': 'pyyaml', 'dask.distributed': 'distributed', 'foxglove': 'foxglove-sdk'}
 # distribution -> rosdep key, where it is not the distribution's own name (ROS packages are)
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'pyyaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'numba': 'python3-numba', 'tqdm': 'python3-tqdm',

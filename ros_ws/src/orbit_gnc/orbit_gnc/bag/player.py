@@ -18,9 +18,18 @@ effort, as recorded: loss there is the QoS's choice.)
 Before the first message the player waits until every topic has a matched
 subscriber (or ``wait_s`` passes): DDS discovery takes a moment and messages
 sent before a match reach nobody (counted as ``unmatched``). With ``clock``
-it publishes ``/clock`` (rosgraph_msgs/Clock) carrying the bag time at
-``clock_hz``, and the recorded ``/clock`` (if any) is not replayed, so
-sim-time nodes follow one clock.
+it publishes ``/clock`` (rosgraph_msgs/Clock) in **simulated time**, the time
+base of the messages' headers: the latest header stamp played (states,
+commands, the recorded ``/clock``; the recorded log times are the recorder's
+wall clock, ~1.8e9 s), sent ahead of the first message of each new stamp and
+repeated at ``clock_hz``; the recorded ``/clock`` (if any) is not replayed, so
+sim-time nodes follow one clock, on the same time base as the headers.
+
+With ``foxglove_port`` the replay is also served to the Foxglove app
+(:class:`orbit_gnc.foxglove.server.LiveView`): every topic of the bag as a ROS 2
+channel with its recorded schema, each message sent as it is played (and the
+live answers as they come), plus the 3-D scene; playback starts once every DDS
+topic is matched or a Foxglove client has subscribed (or ``wait_s`` passes).
 
 Lockstep mode (``lockstep``). The per-step topics (states: Odometry,
 ``*Stamped`` and ``/clock``; the answer topics excluded) are grouped by
@@ -75,8 +84,9 @@ class PlayOptions:
     loop : bool
         Start over at the end (timed mode only).
     clock : bool
-        Publish /clock: the bag's log time at ``clock_hz`` (timed), or the step's
-        header stamp once per step (lockstep).
+        Publish /clock in simulated time: the latest header stamp played, at each new
+        stamp and at ``clock_hz`` (timed), or the step's header stamp once per step
+        (lockstep).
     clock_hz : float
         /clock publishing rate in timed mode [Hz].
     wait_s : float
@@ -94,6 +104,10 @@ class PlayOptions:
         live node publishes).
     resend_period_s : float
         Handshake (step 0) resend period [s].
+    foxglove_port : int or None
+        Also serve the replay to Foxglove on this WebSocket port (None: no).
+    foxglove_host : str
+        Address the Foxglove server listens on.
     """
 
     rate: float = 1.0
@@ -107,6 +121,8 @@ class PlayOptions:
     compare: bool = False
     answer_topics: list[str] | None = None
     resend_period_s: float = 0.5
+    foxglove_port: int | None = None
+    foxglove_host: str = '127.0.0.1'
 
 
 @dataclass
@@ -268,11 +284,13 @@ def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
         wanted -= set(skipped)
     if opts.clock:
         wanted.discard(CLOCK_TOPIC)
+    view = _live_view(bag, opts, log) if opts.foxglove_port is not None else None
     rclpy.init()
     node = Node('orbit_gnc_bag_player')
     session = None
     try:
         session = _Session(node, bag, opts, report, log)
+        session.view = view
         for name in sorted(wanted):
             t = topics[name]
             try:
@@ -303,10 +321,34 @@ def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
             session.compare()
         return report
     finally:
+        if view is not None:
+            view.close()
         if session is not None:
             session.executor.shutdown(timeout_sec=0.0)
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def _live_view(bag: Bag, opts: PlayOptions, log):
+    """The Foxglove server of a replay, every topic of the bag advertised with its schema."""
+    from orbit_gnc.bag.io.msg_definition import full_definition
+    from orbit_gnc.foxglove.server import LiveView, PortError
+    try:
+        view = LiveView(opts.foxglove_port, opts.foxglove_host, name=f'orbit_gnc bag {bag.path.name}')
+    except PortError as exc:
+        raise BagError(str(exc)) from None
+    for name, t in sorted(bag.topics.items()):
+        ch = t.channel
+        text = ch.schema_text if ch is not None and ch.schema_encoding == 'ros2msg' else ''
+        if not text:
+            try:
+                text = full_definition(t.type_name)
+            except BagError:
+                log(f'foxglove: {name} [{t.type_name}] has no schema; not served', file=sys.stderr)
+                continue
+        view.add_topic(name, t.type_name, text)
+    log(f'foxglove: open connection {view.url} in the Foxglove app', file=sys.stderr)
+    return view
 
 
 class _Session:
@@ -324,6 +366,7 @@ class _Session:
         self.failed = Counter()
         self.step_stamps: list[int] = []   # stamps of the played steps, in order
         self.waiting_ns: int | None = None
+        self.view = None                   # orbit_gnc.foxglove.server.LiveView (or None)
 
     # -- answers ---------------------------------------------------------------
     def watch(self, topic: str) -> None:
@@ -333,6 +376,8 @@ class _Session:
         box = self.answers.setdefault(topic, {})
 
         def on_raw(buf: bytes) -> None:
+            if self.view is not None:
+                self.view.forward(topic, buf)
             try:
                 s = wire.decode_wrench(buf)
             except (wire.WireError, Exception):  # noqa: BLE001 - counted, never raised
@@ -369,6 +414,10 @@ class _Session:
             live = [t for t, s in self.subs.items() if s.get_publisher_count() > 0]
             if states_ok and len(live) == len(self.subs):
                 break
+            if self.view is not None:
+                self.view.tick()
+                if not self.subs and self.view.watched():
+                    break   # a Foxglove client watches: play for it
             # With answers watched, step 0 is resent until answered (every input a node
             # needs is then matched): a topic nobody reads (/clock with no sim-time node)
             # or an answer topic nobody publishes is given a grace period, not wait_s.
@@ -379,7 +428,7 @@ class _Session:
                     break
             self.executor.spin_once(timeout_sec=0.02)
         lonely = sorted(n for n, p in pubs.items() if p.get_subscription_count() == 0)
-        if lonely:
+        if lonely and not (self.view is not None and self.view.watched()):
             self.log(f'no subscriber on {lonely}; playing anyway',
                      file=sys.stderr)
         silent = [t for t, s in self.subs.items() if s.get_publisher_count() == 0]
@@ -405,6 +454,9 @@ class _Session:
             try:
                 pub.publish(data)
                 self.report.published += 1
+                if self.view is not None:
+                    self.view.forward(topic, data)
+                    self.view.tick()
                 return True
             except Exception as exc:  # noqa: BLE001 - rclpy's RCLError: the writer's history is full
                 now = time.monotonic()
@@ -480,18 +532,28 @@ class _Session:
 
     def run_timed(self) -> None:
         import rclpy
-        from rosgraph_msgs.msg import Clock
+
+        from orbit_gnc.ros import wire
         opts = self.opts
         clock_pub = self.clock_pub
         clock_period = 1.0 / opts.clock_hz if opts.clock_hz > 0 else float('inf')
-        messages = iter(self.bag.messages(set(self.pubs)))
+        # Simulated time: the header stamps of the per-step topics (and a recorded /clock),
+        # read from the bag even where they are not played (--topics, the dropped /clock).
+        stamped = {n for n, t in self.bag.topics.items() if _is_step_topic(n, t.type_name)}
+        clock_only = stamped - set(self.pubs) if clock_pub is not None else set()
+        if clock_pub is not None and not stamped:
+            self.log('no header-stamped topic in the bag: /clock is not published', file=sys.stderr)
+        messages = iter(self.bag.messages(set(self.pubs) | clock_only))
         first_ns = None
         start_wall = next_clock_wall = time.monotonic()
-        stamped = set()
+        sim_ns = None
+        seen = set()
         pending = None
         if self.answers:  # the handshake: the first step's messages, until answered
             head, pending = [], None
             for m in messages:
+                if m.topic in clock_only:
+                    continue
                 if (head and _stamp_ns(m.data) != _stamp_ns(head[0].data)) or \
                         not _is_step_topic(m.topic, m.type_name):
                     pending = m
@@ -499,9 +561,10 @@ class _Session:
                 head.append(m)
             if head:
                 stamp0 = _stamp_ns(head[0].data)
-                stamped.add(stamp0)
+                seen.add(stamp0)
                 self.step_stamps.append(stamp0)
                 self._handshake(stamp0, [(m.topic, m.data) for m in head])
+                sim_ns = stamp0
                 first_ns = head[0].log_time_ns
                 start_wall = next_clock_wall = time.monotonic()
 
@@ -521,29 +584,34 @@ class _Session:
             due = start_wall + (m.log_time_ns - first_ns) * 1e-9 / opts.rate
             while True:
                 now = time.monotonic()
-                if clock_pub is not None and now >= next_clock_wall:
-                    bag_ns = first_ns + int((now - start_wall) * opts.rate * 1e9)
-                    msg = Clock()
-                    msg.clock.sec, msg.clock.nanosec = divmod(min(bag_ns, m.log_time_ns),
-                                                              1_000_000_000)
-                    clock_pub.publish(msg)
+                if clock_pub is not None and sim_ns is not None and now >= next_clock_wall:
+                    clock_pub.publish(wire.clock_bytes(sim_ns))
                     next_clock_wall = now + clock_period
                 if now >= due or not rclpy.ok():
                     break
                 wait = min(due - now, 0.01)
                 if clock_pub is not None:
                     wait = min(wait, max(0.0, next_clock_wall - now))
+                if self.view is not None:
+                    self.view.tick()
                 if self.answers:
                     self.executor.spin_once(timeout_sec=wait)
                 else:
                     time.sleep(wait)
             if not rclpy.ok():
                 break
+            stamp = _stamp_ns(m.data) if m.topic in stamped else None
+            if stamp is not None and (sim_ns is None or stamp > sim_ns):
+                sim_ns = stamp
+                if clock_pub is not None:   # the new time first, then what is stamped with it
+                    self._publish_clock(sim_ns)
+                    next_clock_wall = time.monotonic() + clock_period
+            if m.topic in clock_only:
+                continue
             self.publish(m.topic, self.pubs[m.topic], m.data)
             if self.answers and _is_step_topic(m.topic, m.type_name):
-                stamp = _stamp_ns(m.data)
-                if stamp not in stamped:
-                    stamped.add(stamp)
+                if stamp not in seen:
+                    seen.add(stamp)
                     self.step_stamps.append(stamp)
 
     def finish(self) -> None:

@@ -28,14 +28,22 @@ def _info(args) -> int:
 
 def _play(args) -> int:
     """Exit 0: all delivered (and answered); 3: a message undelivered or a step unanswered;
-    4: ``--tolerance`` exceeded by a replayed answer."""
+    4: ``--tolerance`` exceeded by a replayed answer; 2: an invalid or busy ``--foxglove`` port."""
     from orbit_gnc.bag.player import PlayOptions, play
+    port = None
+    if args.foxglove is not None:
+        from orbit_gnc.foxglove.server import PortError, parse_port
+        try:
+            port = parse_port(args.foxglove)
+        except PortError as exc:
+            print(f'orbit-gnc bag play: {exc}', file=sys.stderr)
+            return 2
     opts = PlayOptions(rate=args.rate, topics=args.topics or None, loop=args.loop,
                        clock=args.clock is not None,
                        clock_hz=args.clock if args.clock is not None else 100.0,
                        wait_s=args.wait, lockstep=args.lockstep, step_timeout_s=args.step_timeout,
                        compare=args.compare or args.tolerance is not None,
-                       answer_topics=args.answer_topics or None)
+                       answer_topics=args.answer_topics or None, foxglove_port=port)
     rep = play(_open(args.bag), opts)
     if args.json:
         print(json.dumps(rep.to_dict(), indent=2, sort_keys=True))
@@ -173,7 +181,8 @@ def register(subparsers) -> None:
                  'undelivered (a publish that failed for --step-timeout s) and unmatched (no '
                  'subscriber) messages, and with --lockstep/--compare the steps answered. '
                  'Exit code: 0 all delivered (and answered), 3 something undelivered or '
-                 'unanswered, 4 --tolerance exceeded, 1 bad input.')
+                 'unanswered, 4 --tolerance exceeded, 2 an invalid or busy --foxglove port, '
+                 '1 other bad input.')
     sp.add_argument('bag')
     sp.add_argument('--rate', type=float, default=1.0,
                     help='speed factor, timed mode only (default 1)')
@@ -182,9 +191,10 @@ def register(subparsers) -> None:
                          'answer topics)')
     sp.add_argument('--loop', action='store_true', help='repeat until Ctrl-C (timed mode only)')
     sp.add_argument('--clock', type=float, nargs='?', const=100.0, default=None, metavar='HZ',
-                    help='publish /clock: timed mode, the bag log time at HZ (default 100 Hz); '
-                         '--lockstep, once per step carrying the step\'s header stamp (sim time; '
-                         'HZ unused). The recorded /clock is then not replayed')
+                    help='publish /clock in simulated time (the headers\' time base): timed mode, '
+                         'the latest header stamp played, at each new stamp and at HZ (default '
+                         '100 Hz); --lockstep, once per step carrying the step\'s header stamp '
+                         '(HZ unused). The recorded /clock is then not replayed')
     sp.add_argument('--wait', type=float, default=10.0, metavar='S',
                     help='longest wait for subscribers (and answer publishers) before the first '
                          'message; with --lockstep/--compare also how long step 0 is resent '
@@ -208,6 +218,10 @@ def register(subparsers) -> None:
                     help='with --compare: exit 4 if an answer differs from the recorded one by '
                          'more than X [N or N m] (0 = bit for bit)')
     sp.add_argument('--json', action='store_true', help='print the summary as JSON on stdout')
+    sp.add_argument('--foxglove', nargs='?', const='8765', metavar='PORT',
+                    help='also serve the replay to the Foxglove app over WebSocket on PORT (default '
+                         '8765; 0: a free one): every topic, the 3-D scene (docs/foxglove.md); '
+                         'playback starts once a Foxglove client subscribes (or --wait passes)')
 
     sp = add('recover', _recover, 'rebuild summary and metadata.yaml of a killed recording')
     sp.add_argument('bag')

@@ -27,6 +27,7 @@ SUBCOMMANDS = [
                        'verify'),
     ('tune', 'tune_cmd', 'tune controller gains by particle swarm optimisation'),
     ('campaign', 'campaign_cmd', 'Monte Carlo campaign over dispersed cases'),
+    ('report', 'report_cmd', 'one self-contained HTML report of a bag or an experiment'),
 ]
 
 
