@@ -4,7 +4,9 @@ The attitude is regulated to the chaser's orbital frame R (z nadir, y minus the 
 normal): eq 28 extracts the 3-2-1 angles of A_BR = A(q_BI) C_RI^T, eq 29 is
 ``T = -K_P [phi, theta, psi] - K_D omega_BR`` per body axis, clipped per axis, with
 ``omega_BR = omega_BI - A_BR omega_RI`` (eq 6, 15) and omega_RI from the chaser's r, v
-(eq 12-14), optionally with the out-of-plane part of the held thrust (eq 12, third row).
+(eq 12-14), optionally with the out-of-plane part of the held thrust (eq 12, third row;
+the scenario switch ``model.orbital_rate_thrust_term``, which the plant's paper coupling
+reads too, so the law and the plant use one omega_RI).
 Near theta = +-90 deg the angles are singular: ``euler_singular`` flags |theta| above
 ``euler_warn_deg``; the quaternion law ``T = -2 K_P q_v - K_D omega_BR`` has no singularity.
 The arithmetic is the batch kernel's (:func:`orbit_gnc_core.geo.kernel.torque_law_one`).
@@ -40,6 +42,7 @@ class AttitudePdController:
     law : 'euler321' (eq 28-29) | 'quaternion' | 'off' (zero torque)
     mass_kg : chaser mass [kg] (thrust -> acceleration in omega_RI)
     orbital_rate_thrust_term : include the held thrust's out-of-plane part in omega_RI
+        (kernel row ``P_WRI_THRUST``; false: the printed omega_RI = [0, -h/r^2, 0])
     euler_warn_deg : |theta| beyond which ``euler_singular`` is set [deg]
     """
 
@@ -60,6 +63,7 @@ class AttitudePdController:
         self.p[L.P_ATT_LAW] = L.ATTITUDE_CODES[law]
         self.p[L.P_TORQUE_MAX] = float(torque_max_N_m)
         self.orbital_rate_thrust_term = bool(orbital_rate_thrust_term)
+        self.p[L.P_WRI_THRUST] = 1.0 if self.orbital_rate_thrust_term else 0.0
         self.euler_warn_rad = math.radians(euler_warn_deg)
 
     @classmethod

@@ -47,6 +47,12 @@ limits:
 model:
   coupling: lever_arm            # none | paper | lever_arm (default of tune and campaign)
   attitude_control: euler321     # off | euler321 (eq 29) | quaternion
+  # omega_RI (eq 12): true adds the held thrust's out-of-plane part (-r a_h/h about z_R: the
+  # orbital frame turns when thrust leaves the plane); false = the paper's printed
+  # omega_RI = [0, -h/r^2, 0] (eq 13-14). One switch for the plant's paper coupling and the
+  # torque law, in the batch kernel, the in-process loop and the node graph alike.
+  # docs/geo_model_choices.md: it decides whether the tumbling paper-coupling run converges.
+  orbital_rate_thrust_term: true
 simulation:
   dt_s: 1.0                      # RK4 step (and control ZOH period)
   approach_radius_m: 100.0       # approach = |rho| below this, and it stays
@@ -65,8 +71,7 @@ graph:                           # the case `orbit-gnc launch geo_approach` runs
   coupling: lever_arm
   attitude_case: calm
   attitude_control: euler321     # euler321 (eq 28-29) | quaternion | off
-  orbital_rate_thrust_term: true # omega_RI (eq 12) includes the held thrust's out-of-plane part
-  duration_s: 3000.0
+  duration_s: 3000.0             # (orbital_rate_thrust_term: default model.orbital_rate_thrust_term)
 pso:                             # table 1 defaults; w = (n_max - n)/n_max (print: N, typo)
   particles: 500
   iterations: 50
@@ -75,21 +80,48 @@ pso:                             # table 1 defaults; w = (n_max - n)/n_max (prin
   c2: 2.0
   seed: 0
   velocity_max_fraction: 0.5     # |v| per dimension below this fraction of the bound width
-  gain_unit: per_m               # per_km needs a 12-day horizon: see docs in pso/objective.py
-  coupling: lever_arm
-  attitude_case: calm
-  attitude_control: euler321
-  duration_s: 2000.0
-  dt_s: 1.0
-  bounds:                        # [min, max] in the gain_unit reading, per axis
+  coupling: lever_arm            # both objectives
+  attitude_control: euler321     # both objectives
+  gain_unit: per_m               # paper objective; per_km needs a 12-day horizon (pso/objective.py)
+  attitude_case: calm            # paper objective (physical: pso.physical.attitude_case)
+  duration_s: 2000.0             # paper objective (physical: pso.physical.duration_s)
+  dt_s: 1.0                      # paper objective (physical: pso.physical.dt_s)
+  bounds:                        # paper objective: [min, max] in the gain_unit reading, per axis
     kp_force: [0.1, 20.0]
     kd_force: [1.0, 100.0]
     kp_torque: [1.0, 100.0]
     kd_torque: [5.0, 300.0]
-  objective:                     # J = dv + w_t t_app/1000 s + w_e |rho_T|/100 m + w_a alpha_T/deg
+  objective:
+    kind: physical               # physical | paper (the objective before issue 11: old results
+                                 # reproduce bit for bit; its optimum sits on the bounds above)
+    # paper objective: J = dv + w_t t_app/1000 s + w_e |rho_T|/100 m + w_a alpha_T/deg, with the
+    # keys above (gain_unit, coupling, attitude_case, duration_s, dt_s, bounds) and no limits
     w_time_per_1000s: 10.0       # m/s per 1000 s of approach time (horizon if never reached)
     w_final_error_per_100m: 100.0 # m/s per 100 m of final range
     w_attitude_per_deg: 1.0      # m/s per deg of final attitude error
+  physical:                      # objective.kind physical: the bus's actuators, the mission's terms
+    thrust_max_N: 22.0           # per axis: one 22 N bipropellant thruster per direction (a GEO bus's RCS)
+    torque_max_Nm: 0.2           # per axis: a 0.2 N m reaction wheel (a GEO bus's class)
+    attitude_case: tumbling      # the attitude gains only matter with something to do (table 4)
+    duration_s: 5400.0           # horizon per evaluation [s]: 1.6x the 22 N minimum time (~3400 s for 60 km)
+    dt_s: 1.0                    # RK4 step and control period [s]
+    search: log                  # log: the swarm flies log10 of the gains (bounds span decades) | linear
+    bounds:                      # [min, max], SI: N/m, N s/m, N m/rad, N m s/rad (no gain_unit reading)
+      kp_force: [0.1, 20.0]      # the linear region of the 22 N loop: 22/kp = 1.1 m to 220 m
+      kd_force: [0.01, 10000.0]  # above ~2 m/dt = 2165 N s/m the 1 s hold is unstable in the linear region
+      kp_torque: [0.01, 1000.0]
+      kd_torque: [0.1, 10000.0]  # hold limit 2 I/dt: 7540, 1460, 8040 N m s/rad
+    weights:                     # J [m/s] = sum of these terms
+      w_delta_v: 1.0             # m/s per m/s of delta-v (the unit of J)
+      w_time_per_h: 40.0         # m/s per hour of approach time (|rho| < approach_radius_m and stays;
+                                 # the horizon if never)
+      w_miss_per_km: 100.0       # m/s per km of final range, when the approach radius is not reached
+      w_settle_per_h: 50.0       # m/s per hour of attitude settle time (settle_angle_deg; horizon if never)
+      w_attitude_per_deg: 1.0    # m/s per deg of final attitude error
+      w_torque_impulse_per_kNms: 10.0  # m/s per 1000 N m s of torque impulse (wheel effort)
+      w_thruster_cycle: 0.1      # m/s per full swing of the thrust command (2 thrust_max_N of
+                                 # force variation: valve cycling; charges the chattering of high gains)
+      w_wheel_cycle: 0.1         # m/s per full swing of the torque command (2 torque_max_Nm)
 campaign:
   cases: 64
   seed: 1

@@ -6,6 +6,16 @@ They run under both coupling models (``paper``: eq 22 as printed, omega_BR added
 inertial components; ``lever_arm``: the body-fixed point kinematics) and both gain-unit
 readings (per_m, per_km).  One extra control run per reading, ``gains_only``, flies
 table 6 gains on the uncoupled model, to separate the gain change from the model change.
+
+Two model choices the paper leaves open are run both ways, and every claim verdict says
+which of them it rests on (docs/geo_model_choices.md):
+
+* the orbital-frame rate omega_RI (``model.orbital_rate_thrust_term``): with the held
+  thrust's out-of-plane part (``thrust``, run names without suffix) or the printed
+  ``[0, -h/r^2, 0]`` (``printed``, names ending ``__wri_printed``);
+* the control hold: zero-order hold over the step (the names without suffix) or the laws
+  evaluated at every RK4 stage (``continuous``, names ending ``__continuous``; per_m only,
+  where the ~1-2 min closed loop feels a 1 s hold; per_km's loop is ~1 h and does not).
 """
 from __future__ import annotations
 
@@ -27,6 +37,9 @@ CASES = [('decoupled_calm', 'decoupled', 'calm', False),
          ('coupled_calm', 'coupled', 'calm', True),
          ('coupled_tumbling', 'coupled', 'tumbling', True)]
 ATT = {'attctl': True, 'attfree': False}
+READINGS = {'thrust': True, 'printed': False}     # omega_RI with / without the thrust term
+READING_SUFFIX = {'thrust': '', 'printed': '__wri_printed'}
+HOLD_SUFFIX = {'zoh': '', 'continuous': '__continuous'}
 RESULT_KEYS = ('approach_time_s', 'peak_force_N', 'delta_v_m_s', 'max_out_of_plane_m',
                'attitude_settle_time_s', 'peak_torque_Nm', 'diverged')
 
@@ -49,21 +62,24 @@ def add_arguments(parser) -> None:
     parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
 
 
-def _specs(sc, unit, att_law):
+def _specs(sc, unit, att_law, reading='thrust'):
     specs = []
+    thrust = READINGS[reading]
+    sfx = READING_SUFFIX[reading]
     for model in ('paper', 'lever_arm'):
         for case, gains, start, coupled in CASES:
             if not coupled and model == 'lever_arm':
                 continue
             for att, on in ATT.items():
-                name = f'{case}_{att}__{model if coupled else "none"}__{unit}'
+                name = f'{case}_{att}__{model if coupled else "none"}__{unit}{sfx}'
                 specs.append(spec_from_scenario(sc, name, gains=gains, gain_unit=unit,
                                                 coupling=model if coupled else 'none',
                                                 attitude_case=start,
-                                                attitude_control=att_law if on else 'off'))
-    specs.append(spec_from_scenario(sc, f'gains_only_calm_attctl__none__{unit}', gains='coupled',
+                                                attitude_control=att_law if on else 'off',
+                                                orbital_rate_thrust_term=thrust))
+    specs.append(spec_from_scenario(sc, f'gains_only_calm_attctl__none__{unit}{sfx}', gains='coupled',
                                     gain_unit=unit, coupling='none', attitude_case='calm',
-                                    attitude_control=att_law))
+                                    attitude_control=att_law, orbital_rate_thrust_term=thrust))
     return specs
 
 
@@ -85,26 +101,40 @@ def main(args) -> int:
     durations = {'per_m': args.duration_per_m or sc['simulation']['per_m']['duration_s'],
                  'per_km': args.duration_per_km or sc['simulation']['per_km']['duration_s']}
     runs, batches, warn_runs = {}, {}, []
-    for unit in ('per_m', 'per_km'):
-        specs = _specs(sc, unit, att_law)
+
+    def run_batch(specs, unit, continuous):
         with warnings.catch_warnings(record=True) as wl:
             warnings.simplefilter('always', EulerSingularityWarning)
             res = simulate_runs(sc, specs, duration_s=durations[unit], dt_s=dt,
-                                record_every=sc['simulation'][unit]['record_every_steps'])
-        warn_runs += [str(w.message) for w in wl]
-        batches[unit] = (specs, res)
+                                record_every=sc['simulation'][unit]['record_every_steps'],
+                                continuous=continuous)
+        warn_runs.extend(str(w.message) for w in wl)
+        hold = 'continuous' if continuous else 'zoh'
         for b, s in enumerate(specs):
             m = res.metric_dict(b)
-            runs[s.name] = {k: m[k] for k in RESULT_KEYS}
-            runs[s.name].update(final_range_m=m['final_range_m'], euler_singular_steps=m['euler_singular_steps'],
-                                **s.meta, duration_s=durations[unit])
+            name = s.name + HOLD_SUFFIX[hold]
+            runs[name] = {k: m[k] for k in RESULT_KEYS}
+            runs[name].update(final_range_m=m['final_range_m'], euler_singular_steps=m['euler_singular_steps'],
+                              **s.meta, omega_ri_reading='thrust' if s.orbital_rate_thrust_term else 'printed',
+                              control_hold=hold, duration_s=durations[unit])
+        return res
+
+    for unit in ('per_m', 'per_km'):
+        specs = [s for r in READINGS for s in _specs(sc, unit, att_law, r)]
+        res = run_batch(specs, unit, False)
+        keep = [b for b, s in enumerate(specs) if s.orbital_rate_thrust_term == _default_reading(sc)]
+        batches[unit] = ([specs[b] for b in keep], _subset(res, keep))
+        if unit == 'per_m':
+            run_batch(specs, unit, True)
     # fine-grained first 600 s of the attitude (paper fig 10 spans 500 s)
     specs_u, _ = batches[fig_unit]
     detail = simulate_runs(sc, specs_u, duration_s=600.0, dt_s=dt, record_every=1)
     results = {'paper': 'Kosari & Beglari 2017 (seed 001)', 'figure_gain_unit': fig_unit,
                'attitude_control_law': att_law, 'dt_s': dt, 'durations_s': durations,
+               'figure_omega_ri_reading': 'thrust' if _default_reading(sc) else 'printed',
                'initial_state': _initial_state_summary(sc), 'runs': runs,
                'pd_damping_ratio': pd_damping_ratios(sc),
+               'claims': claims_by_section(runs, dt),
                'warnings': warn_runs, 'wall_time_s': None}
     if not args.no_figures:
         _figures(out, batches[fig_unit], detail, fig_unit)
@@ -113,6 +143,18 @@ def main(args) -> int:
     (out / 'report.md').write_text(_report(results))
     print(f'geo experiment: {len(runs)} runs, {time.time() - t_start:.1f} s -> {out}')
     return 0
+
+
+def _default_reading(sc) -> bool:
+    """The scenario's omega_RI reading (the figures'): model.orbital_rate_thrust_term."""
+    from ..geo.simulation import model_thrust_term
+    return model_thrust_term(sc)
+
+
+def _subset(res, keep):
+    from ..geo.simulation import BatchResult
+    return BatchResult([res.names[b] for b in keep], res.t_s, res.metrics[keep], res.records[keep],
+                       res.y_final[keep])
 
 
 def _json(o):
@@ -137,7 +179,7 @@ def _figures(out, batch, detail, unit):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     specs, res = batch
-    idx = {s.name: b for b, s in enumerate(specs)}
+    idx = {s.name.replace(READING_SUFFIX['printed'], ''): b for b, s in enumerate(specs)}
     t_h = res.t_s / 3600.0
     tu = 'h'
 
@@ -268,10 +310,19 @@ def _report(res):
                  f"{_fmt(r['max_out_of_plane_m'])} | {_fmt(r['attitude_settle_time_s'])} | {_fmt(r['peak_torque_Nm'])} | {r['diverged']} |")
     L += ['', 'Approach: |rho| < 100 m and stays. Settle: attitude within 1 deg of the orbital frame and stays. '
           'n/a = never reached within the horizon (or diverged).', '']
-    L += ['## Claims', '']
-    for unit in ('per_m', 'per_km'):
-        for model in ('paper', 'lever_arm'):
-            L += [f'### {unit} gains, {model} coupling', ''] + _claims(runs, unit, model) + ['']
+    L += ['## Claims', '',
+          'Each verdict names the model readings it rests on: the orbital-frame rate omega_RI '
+          '(`thrust`: eq 12 with the held thrust\'s out-of-plane part; `printed`: the paper\'s '
+          'omega_RI = [0, -h/r^2, 0]) and the control hold (`ZOH`: held over each '
+          f"{res['dt_s']:g} s step; `continuous`: evaluated at every RK4 stage, per_m only). "
+          'Where the readings agree the verdict is given once.', '']
+    for section, items in res['claims'].items():
+        L += [f'### {section}', '']
+        for c in items:
+            L.append(f"- {c['id']} \"{c['claim']}\": {c['verdict']} (rests on: {c['rests_on']}). "
+                     f"{c['detail']}")
+        L.append('')
+    L += _model_choice_tables(runs, res['dt_s'])
     L += ['## Gain units', '']
     for unit in ('per_m', 'per_km'):
         d = runs[f'decoupled_calm_attctl__none__{unit}']
@@ -313,33 +364,122 @@ def _report(res):
     return '\n'.join(L) + '\n'
 
 
-def _claims(runs, unit, model):
+CLAIM_TEXT = {
+    'C1': 'tumbling start: longer approach, larger errors, out of plane',
+    'C2': 'coupling raises the control force, much more with attitude uncontrolled',
+    'C3': 'calm start: uncontrolled attitude costs little; tumbling: a lot',
+    'C4': 'decoupled manoeuvre is planar, coupled leaves the plane'}
+
+
+def _tags(unit):
+    """The (label, name suffix) of every model reading the runs of ``unit`` were flown under."""
+    out = []
+    for hold in (('zoh', 'continuous') if unit == 'per_m' else ('zoh',)):
+        for reading in READINGS:
+            label = f"{reading} omega_RI, {'ZOH' if hold == 'zoh' else 'continuous'}"
+            out.append((label, READING_SUFFIX[reading] + HOLD_SUFFIX[hold]))
+    return out
+
+
+def claims_by_section(runs: dict, dt: float) -> dict:
+    """{'<unit> gains, <model> coupling': [{id, claim, verdict, detail, rests_on}]} over every
+    reading; verdicts that differ between readings are given per reading."""
+    out = {}
+    for unit in ('per_m', 'per_km'):
+        for model in ('paper', 'lever_arm'):
+            per_tag = {label: _claims(runs, unit, model, sfx) for label, sfx in _tags(unit)
+                       if f'coupled_calm_attctl__{model}__{unit}{sfx}' in runs}
+            items = []
+            for cid in CLAIM_TEXT:
+                by_verdict = {}
+                for label, claims in per_tag.items():
+                    v, d = claims[cid]
+                    by_verdict.setdefault(v, []).append((label, d))
+                if len(by_verdict) == 1:
+                    (v, pairs), = by_verdict.items()
+                    verdict = v
+                    rests = 'every reading run, ' + '; '.join(lab for lab, _ in pairs)
+                    detail = pairs[0][1] + f' [{pairs[0][0]}]'
+                else:
+                    verdict = 'DEPENDS ON THE READING: ' + '; '.join(
+                        f"{v} under {', '.join(lab for lab, _ in pairs)}" for v, pairs in by_verdict.items())
+                    rests = 'differs by reading'
+                    detail = ' | '.join(f'[{lab}] {d}' for v, pairs in by_verdict.items() for lab, d in pairs)
+                items.append({'id': cid, 'claim': CLAIM_TEXT[cid], 'verdict': verdict, 'detail': detail,
+                              'rests_on': rests})
+            out[f'{unit} gains, {model} coupling'] = items
+    return out
+
+
+def _model_choice_tables(runs, dt):
+    """Report tables: the omega_RI reading and the control hold, run by run."""
+    L = ['## Model choices', '',
+         '### Orbital-frame rate omega_RI (model.orbital_rate_thrust_term)', '',
+         'The thrust term turns the orbital frame about the radius at -r a_h/h (a_h the held thrust\'s '
+         'out-of-plane acceleration); it enters the plant through the paper coupling (omega_BR) and '
+         'the torque law. Same gains, start and law, both readings:', '',
+         '| run | approach thrust [s] | approach printed [s] | max out-of-plane thrust / printed [m] | '
+         'dv thrust / printed [m/s] | diverged thrust / printed |', '|---|---|---|---|---|---|']
+    for name, r in runs.items():
+        if r.get('omega_ri_reading') != 'thrust' or r.get('control_hold') != 'zoh':
+            continue
+        p = runs.get(name + READING_SUFFIX['printed'])
+        if p is None:
+            continue
+        L.append(f"| {name} | {_fmt(r['approach_time_s'])} | {_fmt(p['approach_time_s'])} | "
+                 f"{_fmt(r['max_out_of_plane_m'])} / {_fmt(p['max_out_of_plane_m'])} | "
+                 f"{_fmt(r['delta_v_m_s'])} / {_fmt(p['delta_v_m_s'])} | {r['diverged']} / {p['diverged']} |")
+    L += ['', f'### Control hold: zero-order hold over {dt:g} s against continuous evaluation (per_m)', '',
+          'ZOH is what a flight computer does (the command of t_k held to t_k+1); continuous evaluates '
+          'both laws at every RK4 stage (the limit of a vanishing step). Difference = ZOH / continuous - 1.', '',
+          '| run | approach ZOH [s] | approach continuous [s] | difference | dv ZOH [m/s] | dv continuous [m/s] '
+          '| difference |', '|---|---|---|---|---|---|---|']
+    for name, r in runs.items():
+        c = runs.get(name + HOLD_SUFFIX['continuous'])
+        if r.get('control_hold') != 'zoh' or c is None:
+            continue
+        L.append(f"| {name} | {_fmt(r['approach_time_s'])} | {_fmt(c['approach_time_s'])} | "
+                 f"{_rel(r['approach_time_s'], c['approach_time_s'])} | {_fmt(r['delta_v_m_s'])} | "
+                 f"{_fmt(c['delta_v_m_s'])} | {_rel(r['delta_v_m_s'], c['delta_v_m_s'])} |")
+    L += ['', 'A smaller step shrinks the difference: `orbit-gnc experiment geo --dt 0.1` (measured in '
+          'docs/geo_model_choices.md: within 1 % at 0.2 s for table 6, 0.5 % at 0.1 s).', '']
+    return L
+
+
+def _rel(a, b):
+    if a is None or b is None or b == 0:
+        return 'n/a'
+    return f'{(a / b - 1.0) * 100.0:+.1f} %'
+
+
+def _claims(runs, unit, model, sfx=''):
+    """{claim id: (verdict, measured)} of one unit, model and reading (run-name suffix ``sfx``)."""
     def g(case, att, key, mdl=model):
-        return runs[f'{case}_{att}__{mdl}__{unit}'][key]
+        return runs[f'{case}_{att}__{mdl}__{unit}{sfx}'][key]
 
     def dec(key, att='attctl'):
-        return runs[f'decoupled_calm_{att}__none__{unit}'][key]
+        return runs[f'decoupled_calm_{att}__none__{unit}{sfx}'][key]
 
-    out = []
+    out = {}
     tum_div = g('coupled_tumbling', 'attctl', 'diverged') or g('coupled_tumbling', 'attfree', 'diverged')
     # C1
     ta, tc = g('coupled_tumbling', 'attctl', 'approach_time_s'), g('coupled_calm', 'attctl', 'approach_time_s')
     oa, oc = g('coupled_tumbling', 'attctl', 'max_out_of_plane_m'), g('coupled_calm', 'attctl', 'max_out_of_plane_m')
     if g('coupled_tumbling', 'attctl', 'diverged'):
-        v = 'NOT REPRODUCED (diverges): the tumbling run diverges instead of approaching later'
+        v = 'NOT REPRODUCED (diverges)'
     elif ta is not None and tc is not None and ta > tc and oa > oc:
         v = 'REPRODUCED'
     elif ta is not None and tc is not None and ta > tc:
         v = 'PARTLY (longer approach, not more out-of-plane)'
     else:
         v = 'NOT REPRODUCED'
-    out.append(f'- C1 "tumbling start: longer approach, larger errors, out of plane": {v}. approach '
-               f'tumbling {_fmt(ta)} s vs calm {_fmt(tc)} s; max out-of-plane {_fmt(oa)} m vs {_fmt(oc)} m '
-               f'(decoupled {_fmt(dec("max_out_of_plane_m"))} m).')
+    out['C1'] = (v, f'approach tumbling {_fmt(ta)} s vs calm {_fmt(tc)} s; max out-of-plane {_fmt(oa)} m vs '
+                    f'{_fmt(oc)} m (decoupled {_fmt(dec("max_out_of_plane_m"))} m).')
     # C2
     fd = dec('peak_force_N')
-    fg = runs[f'gains_only_calm_attctl__none__{unit}']['peak_force_N']
-    dvd, dvg = dec('delta_v_m_s'), runs[f'gains_only_calm_attctl__none__{unit}']['delta_v_m_s']
+    go = runs[f'gains_only_calm_attctl__none__{unit}{sfx}']
+    fg, dvg = go['peak_force_N'], go['delta_v_m_s']
+    dvd = dec('delta_v_m_s')
     dvc = g('coupled_calm', 'attctl', 'delta_v_m_s')
     dvcf = g('coupled_calm', 'attfree', 'delta_v_m_s')
     dvt = g('coupled_tumbling', 'attctl', 'delta_v_m_s')
@@ -348,22 +488,18 @@ def _claims(runs, unit, model):
     v = ('REPRODUCED' if raised else
          'NOT REPRODUCED by the model itself') if not tum_div else ('NOT TESTABLE for tumbling (diverged); '
                                                                     + ('calm: raised' if raised else 'calm: not raised'))
-    out.append(f'- C2 "coupling raises the control force, much more with attitude uncontrolled": {v}. '
-               f'dv decoupled (table 5) {_fmt(dvd)} m/s, table 6 gains on the uncoupled model {_fmt(dvg)} m/s, '
-               f'coupled calm {_fmt(dvc)} / uncontrolled {_fmt(dvcf)} m/s, coupled tumbling {_fmt(dvt)} / '
-               f'uncontrolled {_fmt(dvtf)} m/s; peak |F| decoupled {_fmt(fd)} N vs table-6 gains {_fmt(fg)} N: '
-               f'most of the decoupled/coupled difference is the gain table, not the coupling.')
+    out['C2'] = (v, f'dv decoupled (table 5) {_fmt(dvd)} m/s, table 6 gains on the uncoupled model {_fmt(dvg)} m/s, '
+                    f'coupled calm {_fmt(dvc)} / uncontrolled {_fmt(dvcf)} m/s, coupled tumbling {_fmt(dvt)} / '
+                    f'uncontrolled {_fmt(dvtf)} m/s; peak |F| decoupled {_fmt(fd)} N vs table-6 gains {_fmt(fg)} N: '
+                    f'most of the decoupled/coupled difference is the gain table, not the coupling.')
     # C3
     if dvc is not None and dvcf is not None and dvt is not None and dvtf is not None and not tum_div:
         dc, dt_ = dvcf - dvc, dvtf - dvt
         v = 'REPRODUCED' if abs(dt_) > 10 * abs(dc) and dt_ > 0 else 'NOT REPRODUCED'
-        out.append(f'- C3 "calm start: uncontrolled attitude costs little; tumbling: a lot": {v}. '
-                   f'extra dv from leaving attitude uncontrolled: calm {dc:+.4g} m/s, tumbling {dt_:+.4g} m/s.')
+        out['C3'] = (v, f'extra dv from leaving attitude uncontrolled: calm {dc:+.4g} m/s, tumbling {dt_:+.4g} m/s.')
     else:
-        out.append('- C3 "calm start: uncontrolled attitude costs little; tumbling: a lot": NOT TESTABLE '
-                   '(a tumbling run diverges under this model).')
+        out['C3'] = ('NOT TESTABLE', 'a tumbling run diverges under this model.')
     # C4
-    out.append(f'- C4 "decoupled manoeuvre is planar, coupled leaves the plane": '
-               f'{"REPRODUCED" if dec("max_out_of_plane_m") < 1e-3 and (oc or 0) > 1e-3 else "NOT REPRODUCED"}. '
-               f'decoupled {_fmt(dec("max_out_of_plane_m"))} m, coupled calm {_fmt(oc)} m.')
+    out['C4'] = ('REPRODUCED' if dec('max_out_of_plane_m') < 1e-3 and (oc or 0) > 1e-3 else 'NOT REPRODUCED',
+                 f'decoupled {_fmt(dec("max_out_of_plane_m"))} m, coupled calm {_fmt(oc)} m.')
     return out

@@ -1,14 +1,16 @@
 """The one closed-loop GEO case that the lockstep loop and the node graph run.
 
 A case picks the gains table, the gain-unit reading, the coupling model, the initial
-attitude and the attitude law; its defaults are the scenario's ``graph`` section
-(``config/geo_approach.yaml``), any key may be overridden.
+attitude, the attitude law and the reading of the orbital-frame rate; its defaults are
+the scenario's ``graph`` section (``config/geo_approach.yaml``), any key may be overridden.
+``orbital_rate_thrust_term`` defaults to the scenario's ``model.orbital_rate_thrust_term``
+(one switch: it sets omega_RI in the plant's coupling and in the torque law alike).
 """
 from __future__ import annotations
 
 from ..validation import ParameterError, require_choice, require_positive
 from .scenario import ATTITUDE_CONTROLS, COUPLINGS, GAIN_UNITS
-from .simulation import RunSpec, spec_from_scenario
+from .simulation import RunSpec, model_thrust_term, spec_from_scenario
 
 CASE_KEYS = ('gains', 'gain_unit', 'coupling', 'attitude_case', 'attitude_control',
              'orbital_rate_thrust_term', 'duration_s')
@@ -17,8 +19,10 @@ DEFAULT_CASE = dict(gains='coupled', gain_unit='per_m', coupling='lever_arm', at
 
 
 def resolve_case(sc: dict, case: dict | None = None) -> dict:
-    """``DEFAULT_CASE`` < scenario ``graph`` section < ``case``, validated (one-line errors)."""
-    out = {**DEFAULT_CASE, **sc.get('graph', {}), **(case or {})}
+    """``DEFAULT_CASE`` < scenario ``model`` (the omega_RI reading) < ``graph`` section < ``case``,
+    validated (one-line errors)."""
+    out = {**DEFAULT_CASE, 'orbital_rate_thrust_term': model_thrust_term(sc), **sc.get('graph', {}),
+           **(case or {})}
     unknown = sorted(set(out) - set(CASE_KEYS))
     if unknown:
         raise ParameterError(f'case keys {unknown} are invalid: allowed {list(CASE_KEYS)}')
@@ -38,4 +42,5 @@ def case_spec(sc: dict, case: dict) -> RunSpec:
     """The batch kernel's RunSpec of a resolved case (same gains, model and start)."""
     return spec_from_scenario(sc, 'graph_case', gains=case['gains'], gain_unit=case['gain_unit'],
                               coupling=case['coupling'], attitude_case=case['attitude_case'],
-                              attitude_control=case['attitude_control'])
+                              attitude_control=case['attitude_control'],
+                              orbital_rate_thrust_term=case['orbital_rate_thrust_term'])

@@ -6,8 +6,8 @@ Runs never read each other's data, so a batch split into chunks (Dask, process
 pool) gives bit-identical results to the whole batch.
 
 Why numba: the per-run right-hand side is ~200 scalar flops; numpy on (B, 3) arrays
-pays ~µs of dispatch per operation, numba compiles the loop to ~0.1 µs per run and
-stage (measured in bench/bench_geo_pso.py).  The scalar code below mirrors the
+pays ~µs of dispatch per operation, numba compiles the loop to ~0.17 µs per run and
+stage here, ~0.04 µs on lanes (measured in bench/bench_geo_pso.py).  The scalar code below mirrors the
 readable numpy reference functions in :mod:`orbit_gnc_core.geo.orbit`,
 :mod:`orbit_gnc_core.geo.coupling` and :mod:`orbit_gnc_core.attitude`, and
 the tests check the two against each other.
@@ -17,7 +17,8 @@ q_body_eci(4, Sidi scalar last), omega_body_eci_rad_s(3, body axes), h_wheel_bod
 
 Parameter row per run (P_COLS): K_PF(3) [N/m], K_DF(3) [N s/m], K_PT(3) [N m/rad],
 K_DT(3) [N m s/rad], inertia diag(3) [kg m^2], mass [kg], lever arm d_body(3) [m],
-coupling code, attitude-control code, thrust limit per axis [N], torque limit per axis [N m].
+coupling code, attitude-control code, thrust limit per axis [N], torque limit per axis [N m],
+orbital-rate thrust-term flag (1.0: omega_RI includes the held thrust's out-of-plane part).
 
 Every entry of these rows (and of the metric, record and control-output rows) is named in
 :mod:`orbit_gnc_core.geo.layout` (``L.S_*``, ``L.P_*``, ``L.M_*``, ``L.R_*``, ``L.C_*``);
@@ -25,6 +26,11 @@ numba reads the names as compile-time constants.
 
 Control is zero-order hold over a step (computed at the step start, as a real
 thruster or wheel command is).
+
+:func:`simulate_batch_scalar` integrates one run at a time and is the reference of the
+batch kernel :func:`orbit_gnc_core.geo.lanes.simulate_batch`, which integrates 16 runs
+side by side (SIMD across runs) and returns the same numbers bit for bit (and can
+evaluate the laws at every RK4 stage instead of holding them: ``continuous``).
 """
 from __future__ import annotations
 
@@ -37,7 +43,7 @@ from . import layout as L
 from .layout import ATTITUDE_CODES, COUPLING_CODES, METRIC_NAMES, N_STATE, P_COLS, RECORD_NAMES
 
 __all__ = ['ATTITUDE_CODES', 'COUPLING_CODES', 'METRIC_NAMES', 'N_STATE', 'P_COLS', 'RECORD_NAMES',
-           'check_layout', 'control_one', 'force_law_one', 'rhs_one', 'rk4_step_one', 'simulate_batch',
+           'check_layout', 'control_one', 'force_law_one', 'rhs_one', 'rk4_step_one', 'simulate_batch_scalar',
            'torque_law_one']
 
 
@@ -56,8 +62,11 @@ def _dcm(q0, q1, q2, q3, a):
 
 
 @njit(cache=True, error_model='numpy')
-def _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, mass):
+def _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, mass, thrust_term):
     """Chaser orbital frame R: fills A_BR = A_BI C_RI^T and omega_RI (R axes, eq 12-14).
+
+    ``thrust_term`` (p[P_WRI_THRUST]) != 0: omega_RI's third row carries the held thrust's
+    out-of-plane acceleration (eq 12); 0: the printed omega_RI = [0, -h/r^2, 0] (eq 13-14).
 
     Returns r' * h / r^3 * 2 (the Keplerian d/dt of -omega_RIy, for omega_BR').
     """
@@ -75,10 +84,13 @@ def _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, mass):
         a_br[i, 1] = a_bi[i, 0] * yx + a_bi[i, 1] * yy + a_bi[i, 2] * yz
         a_br[i, 2] = a_bi[i, 0] * zx + a_bi[i, 1] * zy + a_bi[i, 2] * zz
     # out-of-plane control acceleration turns R about the radius (eq 12, third row)
-    a_h = (fx * hx + fy * hy + fz * hz) / (h * mass)
     w_ri[0] = 0.0
     w_ri[1] = -h / (r * r)
-    w_ri[2] = -r * a_h / h
+    if thrust_term != 0.0:
+        a_h = (fx * hx + fy * hy + fz * hz) / (h * mass)
+        w_ri[2] = -r * a_h / h
+    else:
+        w_ri[2] = 0.0
     rdot = (rx * vx + ry * vy + rz * vz) / r
     return 2.0 * h * rdot / (r * r * r)
 
@@ -122,7 +134,7 @@ def _rhs(y, p, fx, fy, fz, tx, ty, tz, mu, with_att, dy, a_bi, a_br, w_ri):
     if p[L.P_COUPLING] == L.COUPLING_PAPER:
         # paper's eq 22: omega_BR (body components) used as if inertial
         _dcm(q0, q1, q2, q3, a_bi)
-        wri_dot_y = _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, m)
+        wri_dot_y = _orbital(y, a_bi, a_br, w_ri, fx, fy, fz, m, p[L.P_WRI_THRUST])
         # omega_RI in body axes: A_BR omega_RI
         rbx = a_br[0, 1] * w_ri[1] + a_br[0, 2] * w_ri[2]
         rby = a_br[1, 1] * w_ri[1] + a_br[1, 2] * w_ri[2]
@@ -184,9 +196,10 @@ def _torque_law(y, p, f0, f1, f2, out, a_bi, a_br, w_ri, eul):
     Eq 29 on the 3-2-1 angles of the body w.r.t. the chaser's orbital frame R (eq 28), or
     the quaternion-error PD ``T = -2 K_P q_v - K_D omega_BR`` (q4 >= 0, no singularity),
     by p[P_ATT_LAW] (ATT_OFF: torque zero; ATT_EULER321; ATT_QUATERNION).  The rate of R
-    (eq 12) includes the out-of-plane part of the held force ``f`` (ECI) [N].  ``a_bi`` = A(q).
+    (eq 12) includes the out-of-plane part of the held force ``f`` (ECI) [N] when
+    p[P_WRI_THRUST] != 0.  ``a_bi`` = A(q).
     """
-    _orbital(y, a_bi, a_br, w_ri, f0, f1, f2, p[L.P_MASS])
+    _orbital(y, a_bi, a_br, w_ri, f0, f1, f2, p[L.P_MASS], p[L.P_WRI_THRUST])
     obx = y[L.S_W_X] - (a_br[0, 1] * w_ri[1] + a_br[0, 2] * w_ri[2])
     oby = y[L.S_W_Y] - (a_br[1, 1] * w_ri[1] + a_br[1, 2] * w_ri[2])
     obz = y[L.S_W_Z] - (a_br[2, 1] * w_ri[1] + a_br[2, 2] * w_ri[2])
@@ -322,6 +335,7 @@ def _run_one(yb, p, mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_
     a_bi = np.zeros((3, 3)); a_br = np.zeros((3, 3)); w_ri = np.zeros(3)
     t_out = -dt
     t_unsettled = -dt
+    pfx = 0.0; pfy = 0.0; pfz = 0.0; ptx = 0.0; pty = 0.0; ptz = 0.0
     for step in range(n_steps + 1):
         t = step * dt
         _control(yb, p, with_att, ctl, a_bi, a_br, w_ri, eul)
@@ -371,6 +385,10 @@ def _run_one(yb, p, mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_
         met[L.M_DELTA_V] += fn * dt / p[L.P_MASS]
         met[L.M_PEAK_TORQUE] = max(met[L.M_PEAK_TORQUE], tn)
         met[L.M_TORQUE_IMPULSE] += tn * dt
+        if step > 0:
+            met[L.M_FORCE_VARIATION] += math.sqrt((fx - pfx) ** 2 + (fy - pfy) ** 2 + (fz - pfz) ** 2)
+            met[L.M_TORQUE_VARIATION] += math.sqrt((tx - ptx) ** 2 + (ty - pty) ** 2 + (tz - ptz) ** 2)
+        pfx = fx; pfy = fy; pfz = fz; ptx = tx; pty = ty; ptz = tz
         _rk4_step(yb, p, fx, fy, fz, tx, ty, tz, mu, dt, with_att, k1, k2, k3, k4, ys,
                   a_bi, a_br, w_ri)
     met[L.M_APPROACH_TIME] = t_out + dt if met[L.M_FINAL_RANGE] < approach_radius_m else np.nan
@@ -381,9 +399,14 @@ def _run_one(yb, p, mu, dt, n_steps, rec_every, approach_radius_m, settle_angle_
 
 
 @njit(cache=True, error_model='numpy', parallel=True)
-def simulate_batch(y0, params, mu, dt, n_steps, rec_every, approach_radius_m,
-                   settle_angle_rad, diverge_radius_m, with_att, singular_theta_rad):
-    """RK4-integrate every run of the batch over ``n_steps`` steps of ``dt`` [s].
+def simulate_batch_scalar(y0, params, mu, dt, n_steps, rec_every, approach_radius_m,
+                          settle_angle_rad, diverge_radius_m, with_att, singular_theta_rad):
+    """RK4-integrate every run of the batch over ``n_steps`` steps of ``dt`` [s], one run at a time.
+
+    The scalar reference of the batch kernel: :func:`orbit_gnc_core.geo.lanes.simulate_batch`
+    (what :func:`~orbit_gnc_core.geo.simulation.simulate_arrays` calls) integrates
+    :data:`~orbit_gnc_core.geo.lanes.LANES` runs side by side and returns these numbers bit
+    for bit, ~3x faster (``bench/bench_geo_pso.py``).
 
     One compiled call for the whole batch; runs are independent lanes spread over
     numba's threads (``numba.set_num_threads``), so the result does not depend on the

@@ -65,7 +65,11 @@ P_COUPLING = 19                                 # a COUPLING_* code
 P_ATT_LAW = 20                                  # an ATT_* code
 P_THRUST_MAX = 21                               # per-axis force limit [N] (inf = none)
 P_TORQUE_MAX = 22                               # per-axis torque limit [N m] (inf = none)
-P_COLS = 23
+# 1.0: omega_RI (eq 12) includes the held thrust's out-of-plane part (a rotation of R about
+# the radius, -r a_h/h); 0.0: the paper's printed omega_RI = [0, -h/r^2, 0] (eq 13-14).
+# One switch for every use of omega_RI: the paper coupling in the plant and the torque law.
+P_WRI_THRUST = 23
+P_COLS = 24
 
 P_KP_FORCE = slice(P_KPF_X, P_KPF_Z + 1)
 P_KD_FORCE = slice(P_KDF_X, P_KDF_Z + 1)
@@ -120,7 +124,8 @@ N_EULER = 3
 # ----------------------------------------------------------------------------- metric row
 METRIC_NAMES = ('approach_time_s', 'peak_force_N', 'delta_v_m_s', 'max_out_of_plane_m',
                 'attitude_settle_time_s', 'peak_torque_Nm', 'diverged', 'final_range_m',
-                'final_attitude_error_deg', 'torque_impulse_Nms', 'euler_singular_steps')
+                'final_attitude_error_deg', 'torque_impulse_Nms', 'euler_singular_steps',
+                'force_variation_N', 'torque_variation_Nm')
 M_APPROACH_TIME = METRIC_NAMES.index('approach_time_s')          # NaN when not reached
 M_PEAK_FORCE = METRIC_NAMES.index('peak_force_N')
 M_DELTA_V = METRIC_NAMES.index('delta_v_m_s')
@@ -132,6 +137,10 @@ M_FINAL_RANGE = METRIC_NAMES.index('final_range_m')
 M_FINAL_ATT_ERR = METRIC_NAMES.index('final_attitude_error_deg')
 M_TORQUE_IMPULSE = METRIC_NAMES.index('torque_impulse_Nms')
 M_EULER_SINGULAR = METRIC_NAMES.index('euler_singular_steps')
+# sum over steps of |F_k - F_k-1| and |T_k - T_k-1| of the held commands: thruster and wheel
+# cycling (a command that chatters between its limits every step scores 2 F_max per step)
+M_FORCE_VARIATION = METRIC_NAMES.index('force_variation_N')
+M_TORQUE_VARIATION = METRIC_NAMES.index('torque_variation_Nm')
 N_METRICS = len(METRIC_NAMES)
 
 # ----------------------------------------------------------------------------- record row

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import kernel as K
 from . import layout as L
+from .orbit import lvlh_vector_to_eci
 
 
 def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> dict:
@@ -21,13 +22,16 @@ def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> di
     ----------
     params : (P_COLS,) kernel parameter row of the run (coupling, lever arm, mass)
     t_s : (N+1,) sample times [s]; states : (N+1, N_STATE) kernel states
-    force_N : (N, 3) applied force (any orthonormal axes: norms only) [N]
+    force_N : (N, 3) applied force, target LVLH axes [N] (rotated to ECI with the states'
+        target orbit for the variation metric, as the plant applies it)
     torque_N_m : (N, 3) applied torque, body axes [N m]
     """
     sim = sc['simulation']
     p = np.asarray(params, float)
     y_all = np.asarray(states, float)
-    f = np.linalg.norm(np.asarray(force_N, float), axis=1)
+    f_vec = np.asarray(force_N, float)
+    f = np.linalg.norm(f_vec, axis=1)
+    tq_vec = np.asarray(torque_N_m, float)
     tq = np.linalg.norm(np.asarray(torque_N_m, float), axis=1)
     t = np.asarray(t_s, float)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
@@ -59,6 +63,11 @@ def trajectory_metrics(sc: dict, params, t_s, states, force_N, torque_N_m) -> di
         m['delta_v_m_s'] += f[k] * dt / p[L.P_MASS]
         m['peak_torque_Nm'] = max(m['peak_torque_Nm'], tq[k])
         m['torque_impulse_Nms'] += tq[k] * dt
+        f_eci = lvlh_vector_to_eci(f_vec[k], y[L.S_R_T], y[L.S_V_T])
+        if k > 0:
+            m['force_variation_N'] += math.sqrt(float(np.sum((f_eci - f_prev) ** 2)))
+            m['torque_variation_Nm'] += math.sqrt(float(np.sum((tq_vec[k] - tq_vec[k - 1]) ** 2)))
+        f_prev = f_eci
     m['diverged'] = False
     m['approach_time_s'] = t_out + dt if m['final_range_m'] < radius else None
     m['attitude_settle_time_s'] = (t_uns + dt if m['final_attitude_error_deg'] * math.pi / 180.0

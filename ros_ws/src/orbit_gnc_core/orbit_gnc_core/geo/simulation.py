@@ -2,7 +2,8 @@
 
 A :class:`RunSpec` names one closed-loop run (gains, coupling model, attitude case and
 control); :func:`simulate_runs` stacks any number of them into one batch for
-:func:`orbit_gnc_core.geo.kernel.simulate_batch`.
+:func:`orbit_gnc_core.geo.lanes.simulate_batch` (the lane kernel; the scalar reference is
+:func:`orbit_gnc_core.geo.kernel.simulate_batch_scalar`, equal bit for bit).
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from ..attitude.quaternion import (EulerSingularityWarning, dcm_from_euler321,
                                    euler321_rates_to_body_rates, quat_from_dcm)
 from ..validation import ParameterError, require_choice, require_positive
 from . import kernel as K
+from . import lanes
 from . import layout as L
 from .orbit import initial_relative_state
 from .scenario import (ATTITUDE_CONTROLS, COUPLINGS, force_gains_si, limit_si, mu_si,
@@ -38,12 +40,22 @@ class RunSpec:
     mass_kg: float | None = None
     rho_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     rho_dot_offset_m_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    orbital_rate_thrust_term: bool = True   # omega_RI includes the held thrust (model.orbital_rate_thrust_term)
     meta: dict = field(default_factory=dict)
 
 
+def model_thrust_term(sc: dict) -> bool:
+    """The scenario's reading of omega_RI (``model.orbital_rate_thrust_term``, default true)."""
+    return bool(sc.get('model', {}).get('orbital_rate_thrust_term', True))
+
+
 def spec_from_scenario(sc: dict, name: str, *, gains: str, gain_unit: str, coupling: str,
-                       attitude_case: str, attitude_control: str, **kw) -> RunSpec:
-    """Build a RunSpec from the scenario's tables (gains = 'decoupled' | 'coupled')."""
+                       attitude_case: str, attitude_control: str,
+                       orbital_rate_thrust_term: bool | None = None, **kw) -> RunSpec:
+    """Build a RunSpec from the scenario's tables (gains = 'decoupled' | 'coupled').
+
+    ``orbital_rate_thrust_term`` None: the scenario's ``model.orbital_rate_thrust_term``.
+    """
     require_choice('gains', gains, ('decoupled', 'coupled'))
     require_choice('coupling', coupling, COUPLINGS)
     require_choice('attitude_control', attitude_control, ATTITUDE_CONTROLS)
@@ -51,6 +63,8 @@ def spec_from_scenario(sc: dict, name: str, *, gains: str, gain_unit: str, coupl
     g = sc['gains'][gains]
     a = sc['gains']['attitude']
     att = sc['initial_attitude'][attitude_case]
+    thrust = (model_thrust_term(sc) if orbital_rate_thrust_term is None
+              else bool(orbital_rate_thrust_term))
     return RunSpec(name=name,
                    kp_force_N_per_m=force_gains_si(g['kp_force'], gain_unit),
                    kd_force_N_s_per_m=force_gains_si(g['kd_force'], gain_unit),
@@ -59,8 +73,10 @@ def spec_from_scenario(sc: dict, name: str, *, gains: str, gain_unit: str, coupl
                    coupling=coupling, attitude_control=attitude_control,
                    euler_deg=np.asarray(att['euler_deg'], float),
                    euler_rates_deg_s=np.asarray(att['euler_rates_deg_s'], float),
+                   orbital_rate_thrust_term=thrust,
                    meta=dict(gains=gains, gain_unit=gain_unit, coupling=coupling,
-                             attitude_case=attitude_case, attitude_control=attitude_control),
+                             attitude_case=attitude_case, attitude_control=attitude_control,
+                             orbital_rate_thrust_term=thrust),
                    **kw)
 
 
@@ -104,6 +120,7 @@ def param_row(sc: dict, spec: RunSpec) -> np.ndarray:
     p[L.P_ATT_LAW] = L.ATTITUDE_CODES[spec.attitude_control]
     p[L.P_THRUST_MAX] = limit_si(sc['limits'].get('thrust_max_N'))
     p[L.P_TORQUE_MAX] = limit_si(sc['limits'].get('torque_max_Nm'))
+    p[L.P_WRI_THRUST] = 1.0 if spec.orbital_rate_thrust_term else 0.0
     return p
 
 
@@ -127,22 +144,37 @@ class BatchResult:
 
 def simulate_arrays(y0, params, *, mu, dt_s, duration_s, record_every=1, approach_radius_m=100.0,
                     settle_angle_deg=1.0, diverge_radius_m=1e8, with_attitude=True,
-                    euler_warn_deg=85.0):
-    """Thin validated wrapper over the compiled batch kernel."""
+                    euler_warn_deg=85.0, continuous=False, kernel='lanes'):
+    """Thin validated wrapper over the compiled batch kernel.
+
+    ``continuous``: control laws evaluated at every RK4 stage instead of held over the step
+    (the reference for the zero-order hold's effect). ``kernel``: 'lanes' (the batch
+    kernel, :mod:`.lanes`) or 'scalar' (its one-run-at-a-time reference, ZOH only; equal
+    bit for bit).
+    """
     require_positive('dt_s', dt_s)
     require_positive('duration_s', duration_s)
+    require_choice('kernel', kernel, ('lanes', 'scalar'))
     n_steps = int(round(duration_s / dt_s))
     if n_steps < 1:
         raise ParameterError(f'duration_s={duration_s!r} is invalid: needs >= one step of dt_s={dt_s}')
-    return K.simulate_batch(np.ascontiguousarray(y0, float), np.ascontiguousarray(params, float),
-                            float(mu), float(dt_s), n_steps, max(1, int(record_every)),
-                            float(approach_radius_m), math.radians(settle_angle_deg),
-                            float(diverge_radius_m), bool(with_attitude), math.radians(euler_warn_deg))
+    args = (np.ascontiguousarray(y0, float), np.ascontiguousarray(params, float),
+            float(mu), float(dt_s), n_steps, max(1, int(record_every)),
+            float(approach_radius_m), math.radians(settle_angle_deg),
+            float(diverge_radius_m), bool(with_attitude), math.radians(euler_warn_deg))
+    if kernel == 'scalar':
+        if continuous:
+            raise ParameterError("kernel='scalar' is invalid with continuous=True: allowed kernel='lanes'")
+        return K.simulate_batch_scalar(*args)
+    return lanes.simulate_batch(*args, bool(continuous))
 
 
 def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: float | None = None,
-                  record_every: int = 1) -> BatchResult:
-    """Integrate all ``specs`` as one batch; warns if any run neared the Euler singularity."""
+                  record_every: int = 1, continuous: bool = False) -> BatchResult:
+    """Integrate all ``specs`` as one batch; warns if any run neared the Euler singularity.
+
+    ``continuous``: control evaluated at every RK4 stage (no zero-order hold).
+    """
     sim = sc['simulation']
     dt = float(dt_s if dt_s is not None else sim['dt_s'])
     y0 = np.stack([initial_state(sc, s) for s in specs])
@@ -151,7 +183,7 @@ def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: fl
         y0, params, mu=mu_si(sc), dt_s=dt, duration_s=duration_s, record_every=record_every,
         approach_radius_m=sim['approach_radius_m'], settle_angle_deg=sim['settle_angle_deg'],
         diverge_radius_m=sim['diverge_radius_m'], with_attitude=True,
-        euler_warn_deg=sim['euler_warn_deg'])
+        euler_warn_deg=sim['euler_warn_deg'], continuous=continuous)
     n_rec = rec.shape[1]
     t = np.arange(n_rec) * dt * max(1, int(record_every))
     bad = [s.name for s, m in zip(specs, metrics) if m[L.M_EULER_SINGULAR] > 0 and s.attitude_control == 'euler321']

@@ -54,10 +54,12 @@ def case_params(role: str, sc: dict) -> list[ParamSpec]:
                          'singularity); off: zero torque', choices=LAWS, read_only=True),
         'orbital_rate_thrust_term': ParamSpec(
             'orbital_rate_thrust_term', bool(case['orbital_rate_thrust_term']),
-            'orbital-frame rate (eq 12) includes the held thrust (reads orbit/thrust_cmd)',
+            'orbital-frame rate (eq 12) includes the held thrust\'s out-of-plane part, in the '
+            'plant\'s paper coupling and in the torque law (the attitude law then reads '
+            'orbit/thrust_cmd); default: the scenario\'s model.orbital_rate_thrust_term',
             read_only=True),
     }
-    names = {'plant': ('coupling', 'attitude_case'), 'position': ('gains', 'gain_unit', 'coupling'),
+    names = {'plant': ('coupling', 'attitude_case', 'orbital_rate_thrust_term'), 'position': ('gains', 'gain_unit', 'coupling'),
              'attitude': ('law', 'orbital_rate_thrust_term')}[role]
     return [specs[n] for n in names]
 
