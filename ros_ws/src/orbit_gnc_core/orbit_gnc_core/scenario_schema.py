@@ -238,7 +238,7 @@ LEO_SCHEMA = Map({
         'max_force_N': _vec3('N', 0.0, doc='per-axis thrust limit, Hill axes'),
     }),
     'controller': Map({
-        'kind': Choice(('mpc', 'lqr', 'lqr_saturated', 'pd', 'none'), required=False),
+        'kind': Choice(('mpc', 'lqr', 'lqr_saturated', 'pd', 'mpc_fuel', 'none'), required=False),
         'mpc': Map({
             'np': Num('steps', 1, 2000, integer=True, required=False, doc='prediction horizon'),
             'nc': Num('steps', 1, 2000, integer=True, required=False, doc='control horizon, <= np'),
@@ -251,6 +251,18 @@ LEO_SCHEMA = Map({
             'soft_penalty': Num('-', 0.0, lo_open=True, required=False),
             'osqp': OSQP_SETTINGS,
         }, required=False),
+        'mpc_fuel': Map({
+            'horizon_s': Num('s', 0.0, 1.0e6, lo_open=True, doc='longest plan (whole controller steps)'),
+            'hold_horizon_s': Num('s', 0.0, 1.0e6, lo_open=True, doc='station-keeping plan after the deadline, <= horizon_s'),
+            'time_factor': Num('-', 1.0, 100.0, doc='deadline = time_factor x the fewest steps that can null the state'),
+            'output_min_m': Vec(3, Num('m'), none_items=True, nullable=True, doc='eq 17 lower bounds (soft, exact penalty)'),
+            'output_max_m': Vec(3, Num('m'), none_items=True, nullable=True, doc='eq 17 upper bounds (soft, exact penalty)'),
+            'feedforward': Bool(doc='eq 18: disturbance estimate held over the horizon'),
+            'bound_penalty_m_s_per_m': Num('(m/s)/m', 0.0, lo_open=True, doc='exact penalty of an output-bound violation'),
+            'terminal_penalty_m_s_per_m': Num('(m/s)/m', 0.0, lo_open=True,
+                                              doc='exact penalty of a terminal miss per m (velocity: per mm/s)'),
+            'replan_miss_m': Num('m', 0.0, lo_open=True, doc='terminal miss that plans a new deadline'),
+        }, required=False, doc='fuel-optimal MPC (controller.kind mpc_fuel), control/mpc_fuel.py'),
         'lqr': Map({'feedforward': Bool(required=False)}, required=False),
         'pd': Map({
             'kp_N_per_m': _vec3('N/m', 0.0),
@@ -315,7 +327,9 @@ GEO_SCHEMA = Map({
         'thrust_max_N': Num('N', 0.0, lo_open=True, nullable=True, required=False),
         'torque_max_Nm': Num('N m', 0.0, lo_open=True, nullable=True, required=False),
     }, required=False),
-    'model': Map({'coupling': COUPLING, 'attitude_control': ATT_CONTROL}),
+    'model': Map({'coupling': COUPLING, 'attitude_control': ATT_CONTROL,
+                  'orbital_rate_thrust_term': Bool(required=False, doc='omega_RI (eq 12) includes the '
+                                                   "held thrust's out-of-plane part (default true)")}),
     'simulation': Map({
         'dt_s': Num('s', 0.0, 3600.0, lo_open=True, doc='RK4 step and control period'),
         'approach_radius_m': Num('m', 0.0, lo_open=True),
@@ -330,7 +344,7 @@ GEO_SCHEMA = Map({
     'graph': Map({
         'gains': _opt(GAINS_TABLE),
         **{k: _opt(v) for k, v in _CASE_COMMON.items() if k != 'dt_s'},
-        'orbital_rate_thrust_term': Bool(required=False),
+        'orbital_rate_thrust_term': Bool(required=False, doc='default: model.orbital_rate_thrust_term'),
     }, required=False, doc='the case `orbit-gnc launch geo_approach` runs'),
     'pso': Map({
         'particles': Num('particles', 2, integer=True),
@@ -343,10 +357,31 @@ GEO_SCHEMA = Map({
         **_CASE_COMMON,
         'bounds': Map({'kp_force': _BOUND, 'kd_force': _BOUND, 'kp_torque': _BOUND, 'kd_torque': _BOUND}),
         'objective': Map({
+            'kind': Choice(('physical', 'paper'), required=False, doc='default physical'),
             'w_time_per_1000s': Num('m/s per 1000 s', 0.0),
             'w_final_error_per_100m': Num('m/s per 100 m', 0.0),
             'w_attitude_per_deg': Num('m/s per deg', 0.0),
         }),
+        'physical': Map({
+            'thrust_max_N': Num('N', 0.0, lo_open=True),
+            'torque_max_Nm': Num('N m', 0.0, lo_open=True),
+            'attitude_case': Str(doc='a key of initial_attitude'),
+            'duration_s': Num('s', 0.0, 1.0e8, lo_open=True),
+            'dt_s': Num('s', 0.0, 3600.0, lo_open=True),
+            'search': Choice(('log', 'linear'), required=False),
+            'bounds': Map({k: Vec(2, Num('SI', 0.0, lo_open=True), doc='[min, max] of a gain, SI, min < max')
+                           for k in ('kp_force', 'kd_force', 'kp_torque', 'kd_torque')}),
+            'weights': Map({
+                'w_delta_v': Num('m/s per m/s', 0.0),
+                'w_time_per_h': Num('m/s per h', 0.0),
+                'w_miss_per_km': Num('m/s per km', 0.0),
+                'w_settle_per_h': Num('m/s per h', 0.0),
+                'w_attitude_per_deg': Num('m/s per deg', 0.0),
+                'w_torque_impulse_per_kNms': Num('m/s per 1000 N m s', 0.0),
+                'w_thruster_cycle': Num('m/s per full swing', 0.0),
+                'w_wheel_cycle': Num('m/s per full swing', 0.0),
+            }),
+        }, required=False, doc='the physical tuning objective (pso.objective.kind: physical)'),
     }, required=False),
     'campaign': Map({
         'cases': Num('cases', 1, integer=True),
@@ -546,3 +581,15 @@ def check_geo(sc: dict, name: str) -> None:
         if not lo < hi:
             raise ScenarioError(f'scenario {name}: pso.bounds.{gain}={[lo, hi]!r} is invalid: '
                                 f'allowed [min, max] with min < max')
+    physical = (sc.get('pso') or {}).get('physical') or {}
+    value = physical.get('attitude_case')
+    if value is not None and value not in cases:
+        raise ScenarioError(f'scenario {name}: pso.physical.attitude_case={value!r} is invalid: '
+                            f'allowed one of {", ".join(map(str, cases))} (the keys of initial_attitude)')
+    for gain, (lo, hi) in (physical.get('bounds') or {}).items():
+        if not lo < hi:
+            raise ScenarioError(f'scenario {name}: pso.physical.bounds.{gain}={[lo, hi]!r} is invalid: '
+                                f'allowed [min, max] with min < max')
+    kind = ((sc.get('pso') or {}).get('objective') or {}).get('kind')
+    if kind == 'physical' and sc.get('pso') and not physical:
+        raise ScenarioError(f"scenario {name}: missing key 'pso.physical' (needed by pso.objective.kind=physical)")
