@@ -1,7 +1,9 @@
-"""Bench: LEO MPC step time against OSQP's own time and against CVXPY, and plant steps per
-second against Basilisk.  Prints tables; nothing is asserted.
+"""Bench: LEO MPC step time against OSQP's own time and against CVXPY, the fuel-optimal MPC against
+HiGHS's own time and OSQP, and plant steps per second against Basilisk.  Prints tables; nothing
+is asserted.
 
     .venv/bin/python bench/bench_leo.py [--steps 300] [--horizons 10 20 40 80 160] [--skip-basilisk]
+    .venv/bin/python bench/bench_leo.py --skip-quadratic --skip-plant   # (c), (d), (e): docs/leo_frontier.md
 
 (a) For each Np (Nc = 4 for Np = 10 as in config/leo.yaml, Np/4 otherwise; dt = 60 s), the
     closed loop of config/leo.yaml (plant + disturbance feed-forward + MpcController) runs for
@@ -13,6 +15,16 @@ second against Basilisk.  Prints tables; nothing is asserted.
 (b) One day at 1 s RK4 steps: our compiled plant (one call, and one call per 60 s control
     step) against Basilisk (spacecraft + point mass / C20 harmonics + exponential atmosphere +
     drag + co-rotating wind) on the same case in the same run.
+(c) The fuel-optimal MPC (controller.kind mpc_fuel, HiGHS) against the quadratic MPC at each horizon
+    (the fuel MPC's plan of Np steps, its hold plan min(10, Np) steps, dt = 60 s): closed loop of
+    ``--steps`` steps each; per step our wall time of ``command()``, the scipy ``milp`` call, and
+    HiGHS's own ``getRunTime()`` of the same LP replayed (scipy's bundled HiGHS build, cold, as milp).
+(d) Solver choice for the fuel MPC: the LPs of the shipped leo_mpc_fuel closed loop (recorded), solved
+    by HiGHS (as the controller) and by OSQP (the same LP with the small quadratic term
+    ``--osqp-quad`` x the fuel price on the thrust, warm started from the previous step's solution)
+    at several tolerances: time, iterations, and accuracy against HiGHS's optimum.
+(e) The same LPs through one persistent highspy model per horizon length (hot start): what the
+    per-call model build of scipy's milp costs (highspy is not a dependency of the package).
 """
 from __future__ import annotations
 
@@ -260,6 +272,251 @@ def bench_mpc(horizons, n_steps, dt_s, with_cvxpy):
                   f'{r[6]:15.3f} | {r[7]:17.1f} | {r[8]:11.2e} / {r[9]:11.2e} | {r[10]} |')
 
 
+def fuel_scenario(n_pred, dt_s=60.0):
+    return load_scenario('leo_mpc_fuel', {'controller': {'mpc_fuel': {
+        'horizon_s': n_pred * dt_s, 'hold_horizon_s': min(10, n_pred) * dt_s}},
+        'simulation': {'control_dt_s': dt_s}})
+
+
+def closed_loop_fuel(sc, n_steps):
+    """Plant + disturbance model + fuel MPC, recording (x, d, out) of every step."""
+    plant = LeoPlant.from_scenario(sc)
+    dist = DisturbanceModel(plant.force_model)
+    ctrl = make_position_controller(sc, 'mpc_fuel')
+    dt = float(sc['simulation']['control_dt_s'])
+    xs, ds, outs = [], [], []
+    for _ in range(n_steps):
+        x = plant.relative_state_hill()
+        r_ref, v_ref = plant.reference_eci()
+        d = dist.hill_accel(r_ref, v_ref, x)
+        out = ctrl.command(plant.t_s, x, d)
+        plant.step(out.u_hill_N, dt)
+        xs.append(x)
+        ds.append(d)
+        outs.append(out)
+    return ctrl, np.array(xs), np.array(ds), outs
+
+
+def highs_own_ms(lp, x0, d):
+    """HiGHS's own run time [ms] (getRunTime) and simplex iterations of ``lp`` from (x0, d), solved
+    cold by highspy (HiGHS's own Python package, public API; scipy.optimize.milp bundles its own
+    build of the same solver, whose timer scipy does not expose), default options."""
+    import highspy as hc
+    lo, hi = lp.row_bounds(x0, d)
+    a = lp.A.tocsc()
+    model = hc.HighsLp()
+    model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
+    model.col_cost_, model.col_lower_, model.col_upper_ = lp.cost, lp.lb, lp.ub
+    inf = hc.kHighsInf
+    model.row_lower_, model.row_upper_ = np.maximum(lo, -inf), np.minimum(hi, inf)
+    model.a_matrix_.format_ = hc.MatrixFormat.kColwise
+    model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
+    h = hc.Highs()
+    h.setOptionValue('output_flag', False)
+    h.passModel(model)
+    h.run()
+    return 1e3 * h.getRunTime(), int(h.getInfo().simplex_iteration_count), h.getObjectiveValue()
+
+
+def bench_fuel(horizons, n_steps, dt_s):
+    print(f'\n## (c) Fuel-optimal MPC (HiGHS) vs quadratic MPC (OSQP), closed loop of config/leo.yaml, dt = '
+          f'{dt_s:g} s, {n_steps} steps per horizon')
+    print('Quadratic MPC: Np as in (a); ours = command() [ms], OSQP = its info.run_time. Fuel MPC: plan of Np '
+          'steps (hold plan min(10, Np)); ours = command() [ms]; milp = the scipy.optimize.milp call(s) [ms]; '
+          'HiGHS own = getRunTime() of the same LP replayed cold by scipy\'s HiGHS [ms]. "nominal" = steps with '
+          'one LP (no re-plan: a plan adds the feasibility LPs of its bisection). Ratios on nominal steps.')
+    print()
+    print('| Np | quad ours med / p99 [ms] | quad OSQP med / p99 [ms] | quad ours/OSQP med | fuel nominal steps | '
+          'fuel ours med / p99 [ms] | fuel milp med / p99 [ms] | fuel HiGHS own med / p99 [ms] | '
+          'fuel ours/HiGHS own med / p99 | ours/milp med | simplex iter med | plans | fuel settle [s] / delta-v [m/s] |')
+    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|')
+    from orbit_gnc_core.metrics import leo_metrics
+    for n_pred in horizons:
+        n_ctrl = 4 if n_pred == 10 else max(1, n_pred // 4)
+        _, _, _, q_outs = closed_loop(horizon_scenario(n_pred, n_ctrl, dt_s), n_steps)
+        q_ours = np.array([o.info.get('solve_time_ms', np.nan) for o in q_outs])
+        q_osqp = np.array([o.info.get('osqp_run_time_ms', np.nan) for o in q_outs])
+        q_ok = np.array([o.status == 'ok' for o in q_outs])
+        sc = fuel_scenario(n_pred, dt_s)
+        ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
+        ours = np.array([o.info.get('solve_time_ms', np.nan) for o in outs])
+        call = np.array([o.info.get('solver_time_ms', np.nan) for o in outs])
+        nominal = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
+        own, iters = np.full(n_steps, np.nan), np.full(n_steps, np.nan)
+        for k in np.flatnonzero(nominal):
+            own[k], iters[k], _ = highs_own_ms(ctrl.lp_for(outs[k].info['horizon_steps']), xs[k], ds[k])
+        ratio = ours[nominal] / own[nominal]
+        u = np.array([o.u_hill_N for o in outs])
+        t = np.arange(n_steps) * dt_s
+        m = leo_metrics(t, xs, u, sc['spacecraft']['mass_kg'], sc['thrusters']['max_force_N'], 5677.0, dt_s)
+        settle = '-' if m['settle_time_s'] is None else f"{m['settle_time_s']:.0f}"
+        print(f'| {n_pred:3d} | {med(q_ours):7.3f} / {pct(q_ours, 99):7.3f} | {med(q_osqp[q_ok]):7.3f} / '
+              f'{pct(q_osqp[q_ok], 99):7.3f} | {med(q_ours[q_ok] / q_osqp[q_ok]):5.2f} | {int(nominal.sum())} / {n_steps} | '
+              f'{med(ours):7.2f} / {pct(ours, 99):7.2f} | {med(call):7.2f} / {pct(call, 99):7.2f} | '
+              f'{med(own):7.2f} / {pct(own, 99):7.2f} | {med(ratio):5.2f} / {pct(ratio, 99):5.2f} | '
+              f'{med(ours[nominal] / call[nominal]):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | '
+              f'{settle} / {m["delta_v_m_s"]:.2f} |')
+    print('Target (issue 11): ours within 1.3 x the solver\'s own time at every horizon.')
+
+
+def _osqp_fuel(lp, quad, settings):
+    import scipy.sparse as sp
+    from orbit_gnc_core.control.osqp_problem import OsqpProblem
+    bounded = np.flatnonzero(np.isfinite(lp.lb) | np.isfinite(lp.ub))
+    select = sp.csr_matrix((np.ones(bounded.size), (np.arange(bounded.size), bounded)),
+                           shape=(bounded.size, lp.n_var))
+    diag = np.zeros(lp.n_var)
+    diag[:6 * lp.n] = quad * lp.cost[:6 * lp.n]
+    lo, hi = lp.row_bounds(np.zeros(6))
+    prob = OsqpProblem(sp.diags(diag, format='csc'), sp.vstack((lp.A, select), format='csc'),
+                       np.concatenate((lo, lp.lb[bounded])), np.concatenate((hi, lp.ub[bounded])), settings)
+    return prob, bounded
+
+
+def _row_units(lp):
+    """Per row of ``lp``: metres (or m/s) per unit, to read a row residual physically."""
+    n = lp.n
+    dyn = np.tile(1.0 / lp.scale, n)
+    term = 1.0 / lp.scale if lp.soft else np.zeros(0)
+    bnd = np.full(lp.A.shape[0] - dyn.size - term.size, 1.0 / lp.scale[0])
+    return np.concatenate((dyn, term, bnd))
+
+
+def bench_fuel_solvers(n_steps, quad, budget_s=60.0):
+    from orbit_gnc_core.control.fuel_lp import FuelLp
+    sc = load_scenario('leo_mpc_fuel')
+    ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
+    steps = [k for k, o in enumerate(outs) if o.status == 'ok']
+    modes = [outs[k].info['mode'] for k in steps]
+    print(f'\n## (d) The fuel MPC\'s LP: HiGHS vs OSQP on the same problems ({len(steps)} steps of the shipped '
+          f'leo_mpc_fuel closed loop: {modes.count("manoeuvre")} manoeuvre steps (N = '
+          f'{outs[steps[0]].info["horizon_steps"]} down to 1), then {modes.count("hold")} hold steps (N = {ctrl.hold}))')
+    print(f'OSQP: the same LP (variables, rows, exact penalties) plus {quad:g} x the fuel price as a quadratic '
+          'weight on each thrust variable (a unique optimum), warm started from the previous step\'s solution '
+          'shifted one step; accepted when status is solved / solved inaccurate. Positions in km for OSQP (in m, '
+          'as HiGHS gets them, see the last row). Accuracy per step against HiGHS\'s optimum: objective gap '
+          '(OSQP\'s point, variables clipped to their bounds, priced by the LP, relative), largest row residual '
+          f'of that point [m, m/s], |first move - HiGHS\'s| [N]. A configuration stops after {budget_s:.0f} s.')
+    ref, t_h, t_own = {}, [], []
+    for k in steps:
+        lp = ctrl.lp_for(outs[k].info['horizon_steps'])
+        t0 = time.perf_counter()
+        res = lp.solve(xs[k], ds[k])
+        t_h.append(1e3 * (time.perf_counter() - t0))
+        t_own.append(highs_own_ms(lp, xs[k], ds[k])[0])
+        ref[k] = (lp, res.x, res.fun)
+    print()
+    print('| solver | settings | steps solved | time med / p99 [ms] | iterations med / max | objective gap med / max | '
+          'residual max [m, m/s] | |du| med / max [N] |')
+    print('|---|---|---|---|---|---|---|---|')
+    print(f'| HiGHS, milp call | dual simplex, defaults | {len(steps)} / {len(steps)} | {med(t_h):.2f} / {pct(t_h, 99):.2f} | '
+          f'- | 0 (reference) | - | 0 (reference) |')
+    print(f'| HiGHS, own run time | same | {len(steps)} / {len(steps)} | {med(t_own):.2f} / {pct(t_own, 99):.2f} | '
+          '- | - | - | - |')
+    configs = [(eps, True, 1e3) for eps in (1e-3, 1e-4, 1e-5, 1e-6)] + [(1e-6, False, 1e3), (1e-4, True, 1.0)]
+    for eps, polish, unit in configs:
+        settings = {'eps_abs': eps, 'eps_rel': eps, 'max_iter': 20000, 'polishing': polish, 'verbose': False}
+        probs, prev = {}, None
+        times, its, gaps, res_max, dus, solved = [], [], [], [], [], 0
+        t_start = time.perf_counter()
+        for k in steps:
+            lp_ref, x_ref, f_ref = ref[k]
+            if lp_ref.n not in probs:
+                lp = FuelLp(ctrl.model, ctrl.u_max_N, lp_ref.n, ctrl.y_min_m, ctrl.y_max_m, soft=True,
+                            bound_penalty=ctrl.bound_penalty, terminal_penalty=ctrl.terminal_penalty,
+                            scale=(unit, 1.0))
+                probs[lp_ref.n] = (lp, *_osqp_fuel(lp, quad, settings), _row_units(lp))
+            lp, prob, bounded, units = probs[lp_ref.n]
+            lo, hi = lp.row_bounds(xs[k], ds[k])
+            prob.update(lp.cost, np.concatenate((lo, lp.lb[bounded])), np.concatenate((hi, lp.ub[bounded])))
+            if prev is not None:
+                prob.warm_start(lp.shifted(prev[1], prev[0]))
+            status, sol, _, it, run_time = prob.solve_raw()
+            times.append(1e3 * run_time)
+            its.append(it)
+            if status in ('solved', 'solved inaccurate') and sol is not None and np.all(np.isfinite(sol)):
+                solved += 1
+                z = np.clip(sol, lp.lb, lp.ub)
+                gaps.append((lp.cost @ z - f_ref) / f_ref)
+                r = lp.A @ z
+                res_max.append(float(np.max((np.maximum(lo - r, 0) + np.maximum(r - hi, 0)) * units)))
+                dus.append(float(np.max(np.abs(lp.thrust_N(z)[0] - lp_ref.thrust_N(x_ref)[0]))))
+                prev = (lp, sol)
+            else:
+                prev = None
+            if time.perf_counter() - t_start > budget_s:
+                break
+        done = len(times)
+
+        def show(v, f='.1e'):
+            return format(v, f) if np.isfinite(v) else '-'
+        print(f'| OSQP | eps {eps:g}, polish {polish}, positions in {"km" if unit > 1 else "m"} | {solved} / {done}'
+              f'{"" if done == len(steps) else " (time budget)"} | {med(times):.2f} / {pct(times, 99):.2f} | '
+              f'{med(its):.0f} / {max(its)} | {show(med(gaps))} / {show(max(gaps) if gaps else np.nan)} | '
+              f'{show(max(res_max) if res_max else np.nan)} | {show(med(dus))} / {show(max(dus) if dus else np.nan)} |')
+
+
+def bench_fuel_hot_start(n_steps):
+    """(e) The same LP sequence with one persistent HiGHS model per horizon length, only the
+    dynamics rows' bounds changed each step (a hot start from the last basis): what dropping
+    scipy's per-call model build would buy. Needs highspy (not a dependency of the package)."""
+    try:
+        import highspy
+    except ImportError:
+        print('\n## (e) skipped: highspy not installed')
+        return
+    sc = load_scenario('leo_mpc_fuel')
+    ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
+    models, rows = {}, []
+    for k, o in enumerate(outs):
+        if o.status != 'ok' or o.info.get('replanned'):
+            continue
+        lp = ctrl.lp_for(o.info['horizon_steps'])
+        lo, hi = lp.row_bounds(xs[k], ds[k])
+        t0 = time.perf_counter()
+        ref = lp.solve(xs[k], ds[k])
+        t_milp = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        h = models.get(lp.n)
+        if h is None:
+            a = lp.A.tocsc()
+            model = highspy.HighsLp()
+            model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
+            model.col_cost_, model.col_lower_, model.col_upper_ = lp.cost, lp.lb, lp.ub
+            inf = highspy.kHighsInf
+            model.row_lower_, model.row_upper_ = np.maximum(lo, -inf), np.minimum(hi, inf)
+            model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+            model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
+            h = models[lp.n] = highspy.Highs()
+            h.setOptionValue('output_flag', False)
+            h.passModel(model)
+        else:
+            idx = np.arange(6 * lp.n, dtype=np.int32)
+            h.changeRowsBounds(idx.size, idx, lo[:idx.size], hi[:idx.size])
+        h.run()
+        x = np.asarray(h.getSolution().col_value)
+        t_hot = time.perf_counter() - t0
+        rows.append((o.info['mode'], 1e3 * t_milp, 1e3 * t_hot, int(h.getInfo().simplex_iteration_count),
+                     abs(h.getObjectiveValue() - ref.fun) / max(abs(ref.fun), 1e-12),
+                     float(np.max(np.abs(lp.thrust_N(x)[0] - lp.thrust_N(ref.x)[0])))))
+    print(f'\n## (e) Hot start: the fuel MPC\'s LPs ({len(rows)} one-LP steps of the shipped leo_mpc_fuel loop) '
+          f'through one persistent highspy {highspy.Highs().version()} model per horizon length, only the '
+          'dynamics rows\' bounds changed each step (wall time incl. the update and reading the solution)')
+    print()
+    print('| phase | steps | scipy milp call med / p99 [ms] | hot start med / p99 [ms] | simplex iter med | '
+          'objective diff max (rel) | |du| max [N] |')
+    print('|---|---|---|---|---|---|---|')
+    for mode in ('manoeuvre', 'hold'):
+        r = [row[1:] for row in rows if row[0] == mode]
+        if not r:
+            continue
+        r = np.array(r)
+        print(f'| {mode} | {len(r)} | {med(r[:, 0]):.2f} / {pct(r[:, 0], 99):.2f} | {med(r[:, 1]):.3f} / '
+              f'{pct(r[:, 1], 99):.3f} | {med(r[:, 2]):.0f} | {np.max(r[:, 3]):.1e} | {np.max(r[:, 4]):.1e} |')
+    print('In the manoeuvre each horizon length is solved once (N counts down), so "hot" is a cold solve '
+          'there; in the hold (N fixed) the last basis is kept.')
+
+
 def _fidelity_module():
     path = Path(__file__).resolve().parent / 'leo_fidelity.py'
     spec = importlib.util.spec_from_file_location('leo_fidelity', path)
@@ -314,6 +571,11 @@ def main():
     ap.add_argument('--duration', type=float, default=86400.0, help='plant bench duration [s]')
     ap.add_argument('--skip-cvxpy', action='store_true')
     ap.add_argument('--skip-basilisk', action='store_true')
+    ap.add_argument('--skip-quadratic', action='store_true', help='skip (a), the quadratic MPC table')
+    ap.add_argument('--skip-fuel', action='store_true', help='skip (c) and (d), the fuel MPC')
+    ap.add_argument('--skip-plant', action='store_true', help='skip (b), the plant')
+    ap.add_argument('--fuel-steps', type=int, default=120, help='steps of the leo_mpc_fuel loop replayed in (d)')
+    ap.add_argument('--osqp-quad', type=float, default=1e-3, help='(d): OSQP quadratic weight / fuel price')
     a = ap.parse_args()
     import osqp
     try:
@@ -323,8 +585,14 @@ def main():
         cv, a.skip_cvxpy = 'cvxpy not installed (skipped)', True
     machine_header(f'LEO benchmarks (osqp {osqp.__version__}, {cv}, numpy {np.__version__})')
     t0 = time.perf_counter()
-    bench_mpc(a.horizons, a.steps, a.dt, not a.skip_cvxpy)
-    bench_plant(a.duration, not a.skip_basilisk)
+    if not a.skip_quadratic:
+        bench_mpc(a.horizons, a.steps, a.dt, not a.skip_cvxpy)
+    if not a.skip_fuel:
+        bench_fuel(a.horizons, a.steps, a.dt)
+        bench_fuel_solvers(a.fuel_steps, a.osqp_quad)
+        bench_fuel_hot_start(a.fuel_steps)
+    if not a.skip_plant:
+        bench_plant(a.duration, not a.skip_basilisk)
     print(f'\n# total {time.perf_counter() - t0:.1f} s; load average at the end {os.getloadavg()[0]:.2f}')
 
 

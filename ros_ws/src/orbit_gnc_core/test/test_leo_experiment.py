@@ -66,3 +66,30 @@ def test_outputs_written(results):
     assert {'min_time_s', 'min_delta_v_m_s'} <= set(data['bounds'])
     assert (out / 'report.md').read_text().count('does not hold') >= 1
     assert len(list(out.glob('fig*.png'))) >= 7
+
+
+def test_every_run_is_placed_on_the_time_fuel_frontier(results):
+    """Issue 11: the LP frontier (with and without dx >= 0), each run's bound and fuel ratio, the LQR readings."""
+    res, out = results
+    f = res['bounds']['frontier']
+    for key in ('thrust_limits', 'radial_dx_ge_0'):
+        dv = np.asarray(f[key]['delta_v_m_s'])
+        assert f[key]['time_s'][0] == f[key]['min_time_s'] and f[key]['time_s'][-1] == f['max_time_s']
+        assert np.all(np.diff(dv) <= 1e-6)
+    assert f['radial_dx_ge_0']['min_time_s'] >= f['thrust_limits']['min_time_s'] == res['bounds']['min_time_s']
+    for name, run in res['runs'].items():
+        assert {'lp_fuel_bound_m_s', 'fuel_ratio', 'eq17_violation_m', 'radial_violation_m'} <= set(run), name
+        if run['fuel_ratio'] is not None:
+            assert run['fuel_ratio'] == pytest.approx(run['delta_v_m_s'] / run['lp_fuel_bound_m_s'])
+            assert run['settle_time_s'] >= res['bounds']['min_time_s'] - 60.0, name
+    mpc, fuel = res['runs']['mpc'], res['runs']['mpc_fuel']
+    assert mpc['settle_time_s'] == 3420.0 and 2.3 < mpc['fuel_ratio'] < 2.6      # the paper's MPC: ~6.5 m/s bound
+    assert fuel['fuel_ratio'] <= 1.15 and fuel['settle_time_s'] <= 1.3 * res['bounds']['min_time_s']
+    assert fuel['fuel_ratio_radial'] is not None and fuel['thrust_violation_N'] == 0.0
+    # the raw LQR's peak at 60, 10 and 1 s (about 75, 280 and 423 N), and with Q read per km^2
+    peaks = [res['runs'][k]['peak_force_N'] for k in ('lqr', 'lqr_dt10', 'lqr_dt1')]
+    np.testing.assert_allclose(peaks, [74.9, 279.7, 423.05], rtol=0.01)
+    assert 0.6 < res['runs']['lqr_q_per_km2']['peak_force_N'] < 0.75
+    assert res['runs']['lqr']['fuel_ratio'] is None        # ideal actuator: the bound does not apply
+    report = (out / 'report.md').read_text()
+    assert 'fuel_ratio' in report and 'per km^2' in report and (out / 'fig_frontier.png').exists()

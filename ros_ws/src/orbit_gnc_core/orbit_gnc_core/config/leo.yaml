@@ -30,7 +30,7 @@ simulation:
 thrusters:
   max_force_N: [0.2, 0.2, 0.2]   # one thruster per Hill axis
 controller:
-  kind: mpc                   # mpc | lqr | lqr_saturated | pd
+  kind: mpc                   # mpc | lqr | lqr_saturated | pd | mpc_fuel
   mpc:
     np: 10                    # prediction horizon [steps]
     nc: 4                     # control horizon [steps]; inputs held after nc
@@ -54,6 +54,23 @@ controller:
       # Convergence checked every 10 iterations (OSQP's default: 25): most steps
       # converge within 10 (38 vs 30 us a solve, with polishing, when measured).
       check_termination: 10
+  mpc_fuel:                   # fuel-optimal MPC (L1 delta-v cost, deadline), control/mpc_fuel.py
+    horizon_s: 3600.0         # longest plan [s] (60 steps at 60 s): holds the paper's manoeuvre
+                              # (deadline 3,120 s) from the first step
+    hold_horizon_s: 600.0     # after the deadline: receding plan that is at rest at the origin this far ahead [s]
+    time_factor: 1.2          # deadline = 1.2 x the fewest steps that can null the state (LP, hard bounds):
+                              # settle 3,060 s (1.23 x the LP minimum time), delta-v 7.58 m/s (1.08 x the LP bound)
+    output_min_m: [0.0, null, null]       # eq 17's no-altitude-loss bound dx >= 0 (exact L1 penalty). The dy, dz >= 0
+                                          # bounds cannot hold from the paper's start at 0.2 N (LP: the least-violation
+                                          # plans go 575 to 600 m below dy = 0) and pricing them costs 14.1 m/s instead
+                                          # of 7.6, settle 3,840 s (run mpc_fuel_eq17_all, docs/leo_frontier.md)
+    output_max_m: [5000.0, 5000.0, 5000.0]  # eq 17 dx_max, dy_max, dz_max, as controller.mpc
+    feedforward: true         # eq 18: the disturbance estimate held over the horizon
+    bound_penalty_m_s_per_m: 0.1     # exact penalty: m/s of delta-v per m of bound violation (above the LP's
+                                     # multipliers, about 0.005 from the paper's start: the bound holds when it can)
+    terminal_penalty_m_s_per_m: 0.1  # exact penalty per m (and per mm/s) of terminal miss (multipliers about 0.007
+                                     # per m and 0.0035 per mm/s near the minimum time)
+    replan_miss_m: 1.0        # a terminal miss above this (position [m], or velocity x dt) plans a new deadline
   lqr:
     feedforward: false        # the paper's LQR has no disturbance feed-forward
   pd:

@@ -4,13 +4,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..constants import earth_constants
-from ..validation import require_choice, require_positive
+from ..validation import ParameterError, require_choice, require_positive
 from .cw_model import discretise_cw, mean_motion
 from .lqr import LqrController
 from .mpc import MpcController
+from .mpc_fuel import FuelMpcController
 from .pd import PdPositionController
 
-CONTROLLER_KINDS = ('mpc', 'lqr', 'lqr_saturated', 'pd', 'none')
+CONTROLLER_KINDS = ('mpc', 'lqr', 'lqr_saturated', 'pd', 'mpc_fuel', 'none')
 
 
 class NoController:
@@ -47,6 +48,8 @@ def make_position_controller(sc: dict, kind: str | None = None):
         pd = ctrl['pd']
         return PdPositionController(pd['kp_N_per_m'], pd['kd_N_s_per_m'], u_max)
     model = prediction_model(sc)
+    if kind == 'mpc_fuel':
+        return make_fuel_mpc(sc, model)
     if kind in ('lqr', 'lqr_saturated'):
         return LqrController(model, mpc_cfg['q'], mpc_cfg['r'], u_max, saturate=(kind == 'lqr_saturated'),
                              feedforward=ctrl.get('lqr', {}).get('feedforward', False))
@@ -55,3 +58,30 @@ def make_position_controller(sc: dict, kind: str | None = None):
                          feedforward=mpc_cfg.get('feedforward', True),
                          soft_penalty=mpc_cfg.get('soft_penalty', 0.05),
                          osqp_settings=mpc_cfg.get('osqp'))
+
+
+def _steps(name: str, seconds, dt_s: float) -> int:
+    """A horizon in seconds as a whole number (>= 1) of controller steps."""
+    seconds = require_positive(name, seconds)
+    return max(1, int(round(seconds / dt_s)))
+
+
+def make_fuel_mpc(sc: dict, model=None):
+    """The fuel-optimal MPC of ``controller.mpc_fuel`` (horizons in seconds, at the scenario's dt).
+
+    Every key is read from the scenario: the defaults live in config/leo.yaml only.
+    """
+    cfg = sc['controller'].get('mpc_fuel')
+    if not cfg:
+        raise ParameterError('controller.kind=mpc_fuel needs the map controller.mpc_fuel '
+                             '(its defaults are in config/leo.yaml: extends: leo)')
+    model = model or prediction_model(sc)
+    dt = model.dt_s
+    return FuelMpcController(model, _steps('controller.mpc_fuel.horizon_s', cfg['horizon_s'], dt),
+                             _steps('controller.mpc_fuel.hold_horizon_s', cfg['hold_horizon_s'], dt),
+                             cfg['time_factor'], sc['thrusters']['max_force_N'],
+                             cfg['output_min_m'], cfg['output_max_m'],
+                             feedforward=cfg['feedforward'],
+                             bound_penalty=cfg['bound_penalty_m_s_per_m'],
+                             terminal_penalty=cfg['terminal_penalty_m_s_per_m'],
+                             replan_miss_m=cfg['replan_miss_m'])

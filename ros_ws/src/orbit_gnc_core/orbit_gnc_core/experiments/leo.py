@@ -1,20 +1,24 @@
 """``orbit-gnc experiment leo``: the LEO paper's experiment, in-process.
 
 Runs uncontrolled drift, the paper's MPC, raw and saturated LQR, the horizon
-sweep, and diagnostic variants (forward-Euler prediction, dx >= 0 bound only,
-Keplerian reference, sample-time sweep at Np = 10); writes
-``results.json``, PNG figures and ``report.md`` into ``--out``.
+sweep, the fuel-optimal MPC, and diagnostic variants (forward-Euler prediction,
+dx >= 0 bound only, Keplerian reference, LQR at 10 s and 1 s and with Q read per
+km^2, sample-time sweep at Np = 10); computes the LP bounds and the LP time-fuel
+frontier (with and without the dx >= 0 bound) and places every run on it
+(``lp_fuel_bound_m_s``, ``fuel_ratio``); writes ``results.json``, PNG figures
+and ``report.md`` into ``--out``.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 from pathlib import Path
 
 import numpy as np
 
-from ..control.bounds import min_delta_v_m_s, min_time_s
+from ..control.bounds import fuel_frontier, min_delta_v_m_s, min_time_s
 from ..control.cw_model import mean_motion
 from ..control.factory import make_position_controller, reference_radius_m
 from ..constants import earth_constants
@@ -26,6 +30,13 @@ from . import leo_figures, leo_report
 IDEAL_ACTUATOR_N = 1.0e9   # "unsaturated" LQR: the plant gives whatever is asked (paper's LQR)
 HORIZONS = [(20, 8), (40, 10), (80, 20)]
 DT_SWEEP_S = [10.0, 30.0, 60.0, 120.0, 300.0]
+LQR_DT_S = [10.0, 1.0]        # the raw LQR's peak at other sample times (the scenario's dt: run 'lqr')
+M2_PER_KM2 = 1.0e-6           # Q per km^2 -> per m^2
+FRONTIER_ORBITS = 3.0         # the frontier runs from the minimum time to this many orbits
+FRONTIER_POINTS = 16
+LP_DT_S = 10.0                # the LP bounds' sample time
+RADIAL_KEPT_M = 1.0           # a run keeps dx >= 0 (and gets the dx-bound ratio) if its min dx >= -this
+MPC_KINDS = ('mpc', 'mpc_fuel')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -78,6 +89,15 @@ def run_plan(sc: dict, sweep: bool = True) -> dict:
     plan['mpc_dx_bound_only'] = (deep_merge(sc, {'controller': {'mpc': {
         'output_min_m': [0.0, None, None], 'output_max_m': [mpc['output_max_m'][0], None, None]}}}), 'mpc')
     plan['mpc_keplerian_reference'] = (deep_merge(sc, {'reference_model': 'keplerian'}), 'mpc')
+    plan['mpc_fuel'] = (sc, 'mpc_fuel')
+    plan['mpc_fuel_eq17_all'] = (deep_merge(sc, {'controller': {'mpc_fuel': {
+        'output_min_m': mpc['output_min_m'], 'output_max_m': mpc['output_max_m']}}}), 'mpc_fuel')
+    ideal = plan['lqr'][0]
+    for dt in LQR_DT_S:
+        plan[f'lqr_dt{dt:g}'] = (deep_merge(ideal, {'simulation': {'control_dt_s': dt}}), 'lqr')
+    q_km = (np.asarray(mpc['q'], dtype=float) * M2_PER_KM2).tolist()
+    plan['lqr_q_per_km2'] = (deep_merge(ideal, {'controller': {'mpc': {'q': q_km}}}), 'lqr')
+    plan['mpc_q_per_km2'] = (deep_merge(sc, {'controller': {'mpc': {'q': q_km}}}), 'mpc')
     if sweep:
         for dt in DT_SWEEP_S:
             plan[f'mpc_dt{int(dt)}'] = (deep_merge(sc, {'simulation': {'control_dt_s': dt}}), 'mpc')
@@ -97,7 +117,11 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True) -> dict:
         trajectories[name] = traj
     if bar is not None:
         bar.close()
-    return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': physical_bounds(sc, runs),
+    bounds = physical_bounds(sc, runs)
+    bounds['frontier'] = time_fuel_frontier(sc)
+    place_on_frontier(sc, plan, runs)
+    bounds['lqr_first_command_N'] = lqr_first_commands(sc)
+    return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
             'runs': runs, 'environment': {'python': platform.python_version()}, '_traj': trajectories}
 
 
@@ -108,17 +132,27 @@ def _run_metrics(sc, case, kind, traj) -> dict:
                     sc['thrusters']['max_force_N'], period, case['simulation']['control_dt_s'])
     m.update({'controller': kind, 'control_dt_s': case['simulation']['control_dt_s'],
               'reference_model': case.get('reference_model', 'j2')})
-    if kind == 'mpc':
+    m['min_position_m'] = traj.x_hill[:, :3].min(axis=0).tolist()
+    m['radial_violation_m'] = float(max(0.0, -m['min_radial_m']))
+    m['eq17_violation_m'] = output_bound_violation_m(traj.x_hill, sc['controller']['mpc'])
+    if kind in MPC_KINDS:
         solve = traj.solve_ms[np.isfinite(traj.solve_ms)]
         m['solve_ms_median'] = float(np.median(solve))
         m['solve_ms_p99'] = float(np.percentile(solve, 99))
-        m['horizon'] = {'np': case['controller']['mpc']['np'], 'nc': case['controller']['mpc']['nc']}
-        m['output_bound_violation_m'] = output_bound_violation_m(traj.x_hill, case['controller']['mpc'])
-        m['min_position_m'] = traj.x_hill[:, :3].min(axis=0).tolist()
+        own = case['controller'][kind]
+        m['output_bound_violation_m'] = output_bound_violation_m(traj.x_hill, own)
         statuses, counts = np.unique([i.get('solver_status', '') for i in traj.info], return_counts=True)
-        m['osqp_status_counts'] = {str(s): int(c) for s, c in zip(statuses, counts)}
         fb, fcounts = np.unique(traj.status, return_counts=True)
         m['command_status_counts'] = {str(s): int(c) for s, c in zip(fb, fcounts)}
+        if kind == 'mpc':
+            m['horizon'] = {'np': own['np'], 'nc': own['nc']}
+            m['osqp_status_counts'] = {str(s): int(c) for s, c in zip(statuses, counts)}
+        else:
+            m['horizon'] = {'horizon_s': own['horizon_s'], 'hold_horizon_s': own['hold_horizon_s'],
+                            'time_factor': own['time_factor']}
+            m['solver_status_counts'] = {str(s): int(c) for s, c in zip(statuses, counts)}
+            m['plans'] = int(sum(bool(i.get('replanned')) for i in traj.info))
+            m['max_slack_m'] = float(max((i.get('max_slack_m', 0.0) for i in traj.info), default=0.0))
     return m
 
 
@@ -143,6 +177,93 @@ def physical_bounds(sc: dict, runs: dict) -> dict:
             'min_delta_v_at_min_time_m_s': min_delta_v_m_s(n, mass, x0, u_max, t_min),
             'double_integrator_min_time_1km_s': float(2.0 * np.sqrt(1000.0 / (max(u_max) / mass))),
             'method': 'CW model, ZOH at 10 s, thrust limits only, LP (HiGHS): bisection for time, L1 for fuel'}
+
+
+def _manoeuvre(sc):
+    e = earth_constants(sc.get('constants'))
+    n = mean_motion(e.mu_m3_s2, reference_radius_m(sc))
+    init = sc['initial_state_hill']
+    x0 = np.concatenate((init['position_m'], init['velocity_m_s']))
+    return n, sc['spacecraft']['mass_kg'], x0, sc['thrusters']['max_force_N']
+
+
+def time_fuel_frontier(sc: dict, n_points: int = FRONTIER_POINTS) -> dict:
+    """The LP time-fuel frontier from the minimum time to FRONTIER_ORBITS orbits, with the thrust
+    limits alone and with the no-altitude-loss bound dx >= 0 as well."""
+    n, mass, x0, u_max = _manoeuvre(sc)
+    t_max = math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n / LP_DT_S) * LP_DT_S
+    return {'thrust_limits': fuel_frontier(n, mass, x0, u_max, t_max, n_points, LP_DT_S),
+            'radial_dx_ge_0': fuel_frontier(n, mass, x0, u_max, t_max, n_points, LP_DT_S, radial_min_m=0.0),
+            'max_time_s': t_max, 'orbits': FRONTIER_ORBITS,
+            'method': 'CW model, ZOH at 10 s, min sum |u| dt / m to rest at the origin at exactly that time '
+                      '(LP, HiGHS); radial_dx_ge_0 adds dx >= 0 at every 10 s sample'}
+
+
+def lp_time_s(settle_s: float) -> float:
+    """A settle time on the LP's 10 s grid, rounded up (a run that settles by t has also by ceil(t))."""
+    return math.ceil(settle_s / LP_DT_S - 1e-9) * LP_DT_S
+
+
+def place_on_frontier(sc: dict, plan: dict, runs: dict) -> None:
+    """Add each run's LP fuel bound at its settle time and its fuel ratio (in place).
+
+    ``lp_fuel_bound_m_s`` / ``fuel_ratio``: the thrust limits alone (a bound on any controller
+    with these thrusters). ``lp_fuel_bound_radial_m_s`` / ``fuel_ratio_radial``: also dx >= the
+    run's own lowest dx, for runs that keep dx >= -RADIAL_KEPT_M. None where the run did not
+    settle, or settled faster than the thrust limits allow (an ideal actuator)."""
+    n, mass, x0, u_max = _manoeuvre(sc)
+    cache = {}
+
+    def bound(t_s, radial):
+        key = (t_s, radial)
+        if key not in cache:
+            try:
+                cache[key] = min_delta_v_m_s(n, mass, x0, u_max, t_s, LP_DT_S, radial_min_m=radial)
+            except RuntimeError:
+                cache[key] = None
+        return cache[key]
+
+    for name, run in runs.items():
+        case = plan[name][0]
+        run['lp_fuel_bound_m_s'] = run['fuel_ratio'] = None
+        run['lp_fuel_bound_radial_m_s'] = run['fuel_ratio_radial'] = None
+        run['lp_time_s'] = None
+        if run['settle_time_s'] is None:
+            run['lp_fuel_bound_note'] = 'did not settle'
+            continue
+        if list(case['thrusters']['max_force_N']) != list(u_max):
+            run['lp_fuel_bound_note'] = 'ideal actuator: thrust beyond the limits the bound assumes'
+            continue
+        t_lp = lp_time_s(max(run['settle_time_s'], LP_DT_S))
+        run['lp_time_s'] = t_lp
+        b = bound(t_lp, None)
+        if b is None:
+            run['lp_fuel_bound_note'] = 'settled faster than the LP minimum time'
+            continue
+        run['lp_fuel_bound_m_s'] = b
+        run['fuel_ratio'] = run['delta_v_m_s'] / b
+        if run['min_radial_m'] >= -RADIAL_KEPT_M:
+            br = bound(t_lp, min(0.0, round(run['min_radial_m'], 6)))
+            if br is not None:
+                run['lp_fuel_bound_radial_m_s'] = br
+                run['fuel_ratio_radial'] = run['delta_v_m_s'] / br
+
+
+def lqr_first_commands(sc: dict) -> dict:
+    """|u_0|_inf [N] of the paper's LQR from the initial state, Q per m^2 and per km^2, at 1, 10, 60 s."""
+    from ..control.factory import prediction_model
+    from ..control.lqr import LqrController
+    _, _, x0, _ = _manoeuvre(sc)
+    mpc = sc['controller']['mpc']
+    out = {}
+    for reading, scale in (('q_per_m2', 1.0), ('q_per_km2', M2_PER_KM2)):
+        q = (np.asarray(mpc['q'], dtype=float) * scale).tolist()
+        out[reading] = {}
+        for dt in (1.0, 10.0, 60.0):
+            case = deep_merge(sc, {'simulation': {'control_dt_s': dt}})
+            lqr = LqrController(prediction_model(case), q, mpc['r'], case['thrusters']['max_force_N'])
+            out[reading][f'{dt:g}'] = float(np.max(np.abs(lqr.K @ x0)))
+    return out
 
 
 def _parameters(sc):

@@ -1,0 +1,220 @@
+"""Fuel-optimal MPC (``controller.kind: mpc_fuel``): an L1 (delta-v) cost, a fixed deadline.
+
+Each step solves the minimum-fuel LP of :mod:`.fuel_lp` from the measured state: thrust within
+the per-axis limits (eq 15), the eq 17 output bounds as exact-penalty (L1 slack) soft
+constraints, the disturbance held over the horizon (eq 18 feed-forward), and a terminal
+condition: at rest at the origin after ``N`` steps. The receding horizon of a fuel cost alone
+would put the manoeuvre off for ever (a later arrival is always cheaper), so ``N`` counts
+down to a deadline instead:
+
+- **plan**: on the first command (and whenever the terminal condition cannot be met, e.g.
+  after missed commands or a push), the fewest steps ``n*`` that can null the state under
+  the hard constraints (bisection on LP feasibility, HiGHS), and the deadline
+  ``t + max(hold, ceil(time_factor * n*)) dt``, at most ``horizon`` steps ahead;
+- **manoeuvre**: ``N`` = the steps left to the deadline (at most ``horizon``): a shrinking
+  horizon, so each step re-solves the remainder of the same fixed-time, minimum-fuel problem
+  (the plan does not move unless the state leaves it);
+- **hold** (after the deadline): a receding horizon of ``hold`` steps with the same terminal
+  condition, which keeps the spacecraft at the reference against the disturbances;
+- **approach** (when no plan of ``horizon`` steps can null the state): a receding horizon of
+  ``horizon`` steps, the terminal miss priced by its exact penalty, until the origin comes
+  within reach; then a plan.
+
+A terminal miss above ``replan_miss_m`` (position, or velocity times dt) starts a new plan
+(at most once a step). When the solver returns no solution the shifted previous plan is
+flown, then zero thrust; the command is always within the limits.
+
+HiGHS (scipy ``milp``, dual simplex) solves the LP to a vertex. OSQP on the same LP (with a
+small quadratic term on the thrust for uniqueness, warm started) is slower and less accurate:
+``bench/bench_leo.py`` measures both on the same problems (docs/leo_frontier.md).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..validation import ParameterError, require_bounds, require_int_range, require_positive, require_vector
+from .cw_model import DiscreteCW
+from .fuel_lp import FuelLp
+from .output import ControlOutput
+
+
+class FuelMpcController:
+    """Minimum-fuel MPC with a deadline (see the module docstring).
+
+    Parameters
+    ----------
+    model : DiscreteCW prediction model (its dt is the controller sample time)
+    horizon_steps : longest plan [steps]
+    hold_steps : terminal step of the station-keeping plan after the deadline [steps], <= horizon
+    time_factor : deadline = time_factor x the fewest steps that can null the state (>= 1)
+    max_force_N : (3,) per-axis thrust limits [N]
+    output_min_m, output_max_m : (3,) position bounds [m]; None entries unbounded
+    feedforward : hold the disturbance estimate over the horizon (eq 18)
+    bound_penalty : price of one m of output-bound violation [(m/s) / m]
+    terminal_penalty : price of one m (one mm/s) of terminal position (velocity) miss [(m/s) / m]
+    replan_miss_m : terminal miss [m] (velocity: times dt) above which a new deadline is planned
+
+    Examples
+    --------
+    >>> from orbit_gnc_core.control.cw_model import discretise_cw
+    >>> mpc = FuelMpcController(discretise_cw(1.1e-3, 60.0, 100.0), 60, 10, 1.2, [0.2] * 3,
+    ...                         [0.0, None, None], [5000.0] * 3)
+    >>> out = mpc.command(0.0, [1000.0, 1000.0, 1000.0, 0.0, 0.0, 0.0])
+    >>> bool(out.status == 'ok' and abs(out.u_hill_N).max() <= 0.2)
+    True
+    """
+
+    def __init__(self, model: DiscreteCW, horizon_steps, hold_steps, time_factor, max_force_N,
+                 output_min_m=None, output_max_m=None, feedforward=True, bound_penalty=0.1,
+                 terminal_penalty=0.1, replan_miss_m=1.0):
+        self.model = model
+        self.horizon = require_int_range('controller.mpc_fuel.horizon_steps', horizon_steps, 1, 5000)
+        self.hold = require_int_range('controller.mpc_fuel.hold_steps', hold_steps, 1, 5000)
+        if self.hold > self.horizon:
+            raise ParameterError(f'controller.mpc_fuel hold={self.hold} steps is invalid: '
+                                 f'must be <= the horizon, {self.horizon} steps')
+        self.time_factor = float(time_factor)
+        if not (math.isfinite(self.time_factor) and self.time_factor >= 1.0):
+            raise ParameterError(f'controller.mpc_fuel.time_factor={time_factor!r} is invalid: must be >= 1')
+        self.u_max_N = require_vector('thrusters.max_force_N', max_force_N, 3)
+        if np.any(self.u_max_N <= 0):
+            raise ParameterError(f'thrusters.max_force_N={self.u_max_N.tolist()} is invalid: must be > 0 for MPC')
+        lo, hi = require_bounds('controller.mpc_fuel.output_m', output_min_m, output_max_m, 3)
+        self.y_min_m = [None if not np.isfinite(v) else float(v) for v in lo]
+        self.y_max_m = [None if not np.isfinite(v) else float(v) for v in hi]
+        self.feedforward = bool(feedforward)
+        self.bound_penalty = require_positive('controller.mpc_fuel.bound_penalty', bound_penalty)
+        self.terminal_penalty = require_positive('controller.mpc_fuel.terminal_penalty', terminal_penalty)
+        self.replan_miss_m = require_positive('controller.mpc_fuel.replan_miss_m', replan_miss_m)
+        self._soft, self._hard, self._free = {}, {}, {}
+        self.deadline_s = None
+        self.approach = False      # no plan can null the state within the horizon: approach it
+        self._last = None          # (FuelLp, solution) of the last accepted plan
+        self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0}
+
+    # -- the LPs, built once per horizon length -------------------------------
+    def lp_for(self, n: int) -> FuelLp:
+        """The soft LP of ``n`` steps (built once, then reused)."""
+        lp = self._soft.get(n)
+        if lp is None:
+            lp = self._soft[n] = FuelLp(self.model, self.u_max_N, n, self.y_min_m, self.y_max_m, soft=True,
+                                        bound_penalty=self.bound_penalty,
+                                        terminal_penalty=self.terminal_penalty)
+        return lp
+
+    def _feasible(self, n: int, x, d, bounded: bool) -> bool:
+        cache = self._hard if bounded else self._free
+        lp = cache.get(n)
+        if lp is None:
+            lp = cache[n] = FuelLp(self.model, self.u_max_N, n, self.y_min_m if bounded else None,
+                                   self.y_max_m if bounded else None, soft=False)
+        return lp.solve(x, d, feasibility=True).status == 0
+
+    def min_steps(self, x, d=None):
+        """Fewest steps (<= horizon) that null ``x`` under the hard constraints; without the
+        output bounds if they cannot be kept; None if neither can within the horizon."""
+        for bounded in (True, False):
+            if not self._feasible(self.horizon, x, d, bounded):
+                continue
+            lo, hi = 0, self.horizon                  # lo infeasible (or 0 steps), hi feasible
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if self._feasible(mid, x, d, bounded):
+                    hi = mid
+                else:
+                    lo = mid
+            return hi
+        return None
+
+    def _plan(self, t_s, x, d):
+        self.stats['plans'] += 1
+        n_min = self.min_steps(x, d)
+        self.approach = n_min is None
+        n = self.horizon if n_min is None else min(self.horizon, max(self.hold, math.ceil(self.time_factor * n_min - 1e-9)))
+        self.deadline_s = t_s + n * self.model.dt_s
+        return n_min
+
+    def _steps(self, t_s) -> int:
+        left = math.ceil((self.deadline_s - t_s) / self.model.dt_s - 1e-6)
+        return min(self.horizon, left) if left >= 1 else self.hold
+
+    # -- the solver ---------------------------------------------------------------
+    def _solve(self, n, x, d):
+        """(FuelLp, solution or None, solver status, solver call time [ms])."""
+        lp = self.lp_for(n)
+        self.stats['solves'] += 1
+        t0 = time.perf_counter()
+        res = lp.solve(x, d)
+        ms = 1e3 * (time.perf_counter() - t0)
+        ok = res.status == 0 and res.x is not None and bool(np.all(np.isfinite(res.x)))
+        return lp, (np.asarray(res.x) if ok else None), ('optimal' if ok else str(res.message)), ms
+
+    def _misses(self, lp, sol) -> bool:
+        pos, vel = lp.terminal_miss(sol)
+        return max(pos, vel * self.model.dt_s) > self.replan_miss_m
+
+    # -- each step ----------------------------------------------------------------
+    def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
+        """The next thrust [N] from the measured Hill state (m, m/s) at time ``t_s`` [s]."""
+        t0 = time.perf_counter()
+        x = np.asarray(x_hill, dtype=float).reshape(6)
+        if not np.all(np.isfinite(x)):
+            return self._fallback(t0, 'non_finite_state', {})
+        d = np.zeros(3)
+        if self.feedforward and a_dist_hill is not None:
+            a = np.asarray(a_dist_hill, dtype=float).reshape(3)
+            if np.all(np.isfinite(a)):
+                d = a
+        info = {'replanned': False}
+        if self.deadline_s is None:
+            info['min_steps'] = self._plan(t_s, x, d)
+            info['replanned'] = True
+        elif self.approach:
+            self.deadline_s = t_s + self.horizon * self.model.dt_s   # out of reach: the horizon recedes
+        n = self._steps(t_s)
+        lp, sol, status, solver_ms = self._solve(n, x, d)
+        # A plan again when the terminal condition is missed (pushed off the plan), or, while
+        # approaching, as soon as it is met (the origin came within reach of the horizon).
+        if sol is not None and not info['replanned'] and self._misses(lp, sol) != self.approach:
+            info['min_steps'] = self._plan(t_s, x, d)
+            info['replanned'] = True
+            n = self._steps(t_s)
+            lp, sol, status, ms2 = self._solve(n, x, d)
+            solver_ms += ms2
+        info.update({'solver_status': status, 'solver_time_ms': solver_ms, 'horizon_steps': n,
+                     'deadline_s': self.deadline_s,
+                     'mode': 'approach' if self.approach else
+                     ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')})
+        if sol is None:
+            return self._fallback(t0, 'solver_failed', info)
+        pos, vel = lp.terminal_miss(sol)
+        info.update({'max_slack_m': lp.max_slack_m(sol), 'terminal_miss_m': pos, 'terminal_miss_m_s': vel,
+                     'planned_delta_v_m_s': lp.delta_v_m_s(sol)})
+        self._last = (lp, sol)
+        u = np.clip(lp.thrust_N(sol)[0], -self.u_max_N, self.u_max_N)
+        info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
+        return ControlOutput(u, 'ok', info)
+
+    def _fallback(self, t0, reason, info):
+        self.stats['fallbacks'] += 1
+        info['fallback_reason'] = reason
+        if self._last is not None and self._last[0].n > 1:
+            lp, sol = self._last
+            nxt = self.lp_for(lp.n - 1) if lp.n > 1 else lp
+            shifted = nxt.shifted(sol, lp)
+            self._last = (nxt, shifted)
+            status, u = 'shifted_plan', np.clip(nxt.thrust_N(shifted)[0], -self.u_max_N, self.u_max_N)
+        else:
+            self._last = None
+            status, u = 'zero', np.zeros(3)
+        info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
+        return ControlOutput(u, status, info)
+
+    def reset(self):
+        """Forget the plan and the deadline (a new one is planned at the next command)."""
+        self.deadline_s = None
+        self.approach = False
+        self._last = None
