@@ -11,7 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..validation import require_positive
-from .fast_propagator import pack_force_model, rk4_reference_stages
+from .fast_propagator import (PAIR_REFERENCE_ROWS, REF_RX, REF_VX, pack_force_model,
+                              rk4_reference_stages)
+
+REF_R = slice(REF_RX, REF_RX + 3)   # the reference's position [m] in the pair state
+REF_V = slice(REF_VX, REF_VX + 3)   # and its velocity [m/s]
 from .force_model import LeoForceModel
 from .plant import reference_state_from_scenario
 
@@ -41,7 +45,7 @@ class ReferenceEphemeris:
     def _advance(self) -> None:
         self._prev = (self._k, self._y)
         y = self._y.copy()
-        _, y[6:12] = rk4_reference_stages(self._y, self.dt_s, self.plant_step_s, *self._packed)
+        _, y[PAIR_REFERENCE_ROWS] = rk4_reference_stages(self._y, self.dt_s, self.plant_step_s, *self._packed)
         self._y = y
         self._k += 1
 
@@ -52,12 +56,12 @@ class ReferenceEphemeris:
             raise ValueError(f't_s={t_s!r} is invalid: must be a non-negative multiple of control_dt_s={self.dt_s}')
         if self._prev is not None and k == self._prev[0]:
             y = self._prev[1]
-            return y[6:9].copy(), y[9:12].copy()
+            return y[REF_R].copy(), y[REF_V].copy()
         if k < self._k:
             self._reset()   # a restarted plant: propagate again from the epoch
         while self._k < k:
             self._advance()
-        return self._y[6:9].copy(), self._y[9:12].copy()
+        return self._y[REF_R].copy(), self._y[REF_V].copy()
 
     def prefetch_next(self) -> None:
         """Propagate one control step ahead now, so the next ``state_at`` is a lookup.

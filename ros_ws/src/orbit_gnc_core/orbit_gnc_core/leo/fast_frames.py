@@ -17,7 +17,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .fast_propagator import _accel, _hill_axes
+from .fast_propagator import (CH_RX, CH_RY, CH_RZ, CH_VX, CH_VY, CH_VZ, FM_BALLISTIC, FM_DRAG_REF,
+                               FM_J2, FM_J2_REF, FM_MU, FM_OMEGA_E, FM_R_EQ, N_PAIR, REF_RX, REF_RY,
+                               REF_RZ, REF_VX, REF_VY, REF_VZ, _accel, _hill_axes)
 
 
 @njit(cache=True)
@@ -36,8 +38,8 @@ def _hill_axes_and_rate(rx, ry, rz, vx, vy, vz, ax, ay, az):
 
 @njit(cache=True)
 def _reference_accel(y, params, table, corotating):
-    return _accel(y[6], y[7], y[8], y[9], y[10], y[11], params[0], params[1], params[2], params[3],
-                  params[4], table, corotating, params[5], params[6])
+    return _accel(y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ], params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E],
+                  params[FM_BALLISTIC], table, corotating, params[FM_J2_REF], params[FM_DRAG_REF])
 
 
 @njit(cache=True)
@@ -48,11 +50,11 @@ def hill_relative_from_pair(y, params, table, corotating):
     from its own force model (``reference_accel``).
     """
     a = _reference_accel(y, params, table, corotating)
-    xh, yh, zh, om = _hill_axes_and_rate(y[6], y[7], y[8], y[9], y[10], y[11], a[0], a[1], a[2])
-    d0, d1, d2 = y[0] - y[6], y[1] - y[7], y[2] - y[8]
-    e0 = y[3] - y[9] - (om[1] * d2 - om[2] * d1)
-    e1 = y[4] - y[10] - (om[2] * d0 - om[0] * d2)
-    e2 = y[5] - y[11] - (om[0] * d1 - om[1] * d0)
+    xh, yh, zh, om = _hill_axes_and_rate(y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ], a[0], a[1], a[2])
+    d0, d1, d2 = y[CH_RX] - y[REF_RX], y[CH_RY] - y[REF_RY], y[CH_RZ] - y[REF_RZ]
+    e0 = y[CH_VX] - y[REF_VX] - (om[1] * d2 - om[2] * d1)
+    e1 = y[CH_VY] - y[REF_VY] - (om[2] * d0 - om[0] * d2)
+    e2 = y[CH_VZ] - y[REF_VZ] - (om[0] * d1 - om[1] * d0)
     out = np.empty(6)
     for i, axis in enumerate((xh, yh, zh)):
         out[i] = axis[0] * d0 + axis[1] * d1 + axis[2] * d2
@@ -68,25 +70,25 @@ def hill_disturbance(r_ref, v_ref, x_hill, params, table, corotating):
     :func:`hill_relative_from_pair`); the perturbation is chaser minus reference
     (J2 and drag of each, per the reference model flags), rotated into Hill axes.
     """
-    y = np.empty(12)
+    y = np.empty(N_PAIR)
     for i in range(3):
-        y[6 + i], y[9 + i] = r_ref[i], v_ref[i]
+        y[REF_RX + i], y[REF_VX + i] = r_ref[i], v_ref[i]
     a = _reference_accel(y, params, table, corotating)
-    xh, yh, zh, om = _hill_axes_and_rate(y[6], y[7], y[8], y[9], y[10], y[11], a[0], a[1], a[2])
+    xh, yh, zh, om = _hill_axes_and_rate(y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ], a[0], a[1], a[2])
     dr = np.empty(3)
     for j in range(3):
         dr[j] = xh[j] * x_hill[0] + yh[j] * x_hill[1] + zh[j] * x_hill[2]
-        y[j] = r_ref[j] + dr[j]
+        y[CH_RX + j] = r_ref[j] + dr[j]
     for j in range(3):
         dv = xh[j] * x_hill[3] + yh[j] * x_hill[4] + zh[j] * x_hill[5]
         cross = (om[1] * dr[2] - om[2] * dr[1], om[2] * dr[0] - om[0] * dr[2],
                  om[0] * dr[1] - om[1] * dr[0])[j]
-        y[3 + j] = v_ref[j] + dv + cross
-    mu, re, j2, omega_e, ballistic = params[0], params[1], params[2], params[3], params[4]
-    c = _accel(y[0], y[1], y[2], y[3], y[4], y[5], mu, re, j2, omega_e, ballistic, table,
+        y[CH_VX + j] = v_ref[j] + dv + cross
+    mu, re, j2, omega_e, ballistic = params[FM_MU], params[FM_R_EQ], params[FM_J2], params[FM_OMEGA_E], params[FM_BALLISTIC]
+    c = _accel(y[CH_RX], y[CH_RY], y[CH_RZ], y[CH_VX], y[CH_VY], y[CH_VZ], mu, re, j2, omega_e, ballistic, table,
                corotating, 1.0, 1.0, 0.0)
-    f = _accel(y[6], y[7], y[8], y[9], y[10], y[11], mu, re, j2, omega_e, ballistic, table,
-               corotating, params[5], params[6], 0.0)
+    f = _accel(y[REF_RX], y[REF_RY], y[REF_RZ], y[REF_VX], y[REF_VY], y[REF_VZ], mu, re, j2, omega_e, ballistic, table,
+               corotating, params[FM_J2_REF], params[FM_DRAG_REF], 0.0)
     d0, d1, d2 = c[0] - f[0], c[1] - f[1], c[2] - f[2]
     out = np.empty(3)
     for i, axis in enumerate((xh, yh, zh)):
