@@ -11,7 +11,8 @@ import numpy as np
 
 from ..dynamics.frames import hill_dcm, hill_to_eci_state
 from .fast_frames import hill_disturbance
-from .fast_propagator import pack_force_model, pair_perturbation, reference_accel
+from .fast_propagator import (CH_RX, CH_VX, N_PAIR, REF_RX, REF_VX, pack_force_model,
+                              pair_perturbation, reference_accel)
 from .force_model import LeoForceModel
 
 
@@ -38,10 +39,10 @@ class DisturbanceModel:
         """The same estimate with the readable numpy frame functions."""
         r_ref = np.asarray(r_ref_eci_m, dtype=float)
         v_ref = np.asarray(v_ref_eci_m_s, dtype=float)
-        y = np.empty(12)
-        y[6:9], y[9:12] = r_ref, v_ref
+        y = np.empty(N_PAIR)
+        y[REF_RX:REF_RX + 3], y[REF_VX:REF_VX + 3] = r_ref, v_ref
         # The Hill frame's rate includes the reference's own J2 (out-of-plane) acceleration.
         a_ref = reference_accel(y, *self._packed)
-        y[0:3], y[3:6] = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float), a_ref)
+        y[CH_RX:CH_RX + 3], y[CH_VX:CH_VX + 3] = hill_to_eci_state(r_ref, v_ref, np.asarray(x_hill, dtype=float), a_ref)
         a_pair = pair_perturbation(y, *self._packed)
         return hill_dcm(r_ref, v_ref) @ (a_pair[0] - a_pair[1])
