@@ -17,7 +17,7 @@ from ..attitude.pd_euler import AttitudePdController
 from .case import resolve_case
 from .control import PdForceController
 from .metrics import trajectory_metrics
-from .plant import GeoPlant
+from .scenario import limit_si
 
 
 @dataclass
@@ -32,37 +32,38 @@ class GeoClosedLoopResult:
     params: np.ndarray            # kernel parameter row of the plant
 
 
-def lockstep_commands(pos: PdForceController, att: AttitudePdController, plant: GeoPlant):
-    """(force_lvlh_N, torque_body_N_m) for the plant's state at t_k, as the graph computes them."""
-    x = plant.relative_state_lvlh()
-    r_t, v_t = plant.target_eci()
-    q, w = plant.quaternion_xyzw(), plant.omega_body_rad_s()
-    r_c, v_c = plant.chaser_eci()
-    force = pos.command(x[:3], x[3:], r_t, v_t, q, w).force_lvlh_N
-    torque = att.command(q, w, r_c, v_c, force, r_t, v_t).torque_body_N_m
-    return force, torque
-
-
 def run_closed_loop_geo(sc: dict, case: dict | None = None, *, duration_s: float | None = None,
                         dt_s: float | None = None, pos: PdForceController | None = None,
                         att: AttitudePdController | None = None) -> GeoClosedLoopResult:
-    """Run one case (defaults: the scenario's ``graph`` section) for ``duration_s`` [s]."""
+    """Run one case (defaults: the scenario's ``graph`` section) for ``duration_s`` [s].
+
+    Through the mission ports (:func:`orbit_gnc_core.loop.control_step` on the GEO plant
+    port with the two laws), as the node graph does; ``pos``/``att`` replace the case's laws.
+    """
+    from ..loop import control_step
+    from ..missions import get_mission
+    from ..missions.geo.laws import GeoAttitudeLaw, GeoPositionLaw
+    from ..missions.geo.plant import GeoPlantPort
+
     case = resolve_case(sc, case)
     dt = float(dt_s if dt_s is not None else sc['simulation']['dt_s'])
     n = int(round((duration_s if duration_s is not None else case['duration_s']) / dt))
-    plant = GeoPlant.from_scenario(sc, case)
-    pos = pos or PdForceController.from_scenario(sc, case)
-    att = att or AttitudePdController.from_scenario(sc, case)
-    states, xs, fs, ts = [plant.state()], [plant.relative_state_lvlh()], [], []
+    lim = sc['limits']
+    plant = GeoPlantPort(sc, case, {'max_force_N': limit_si(lim.get('thrust_max_N')),
+                                    'max_torque_N_m': limit_si(lim.get('torque_max_Nm'))})
+    laws = {'position': GeoPositionLaw(sc, {}, pos or PdForceController.from_scenario(sc, case)),
+            'attitude': GeoAttitudeLaw(sc, {}, att or AttitudePdController.from_scenario(sc, case))}
+    mission = get_mission('geo')
+    states, xs, fs, ts = [plant.plant.state()], [plant.read('relative_state')], [], []
     for _ in range(n):
-        force, torque = lockstep_commands(pos, att, plant)
-        f, tq = plant.step(force, torque, dt)
-        fs.append(f)
-        ts.append(tq)
-        states.append(plant.state())
-        xs.append(plant.relative_state_lvlh())
+        _, applied = control_step(mission, plant, laws, dt)
+        fs.append(applied['position'])
+        ts.append(applied['attitude'])
+        states.append(plant.plant.state())
+        xs.append(plant.read('relative_state'))
     t = np.arange(n + 1) * dt
     states = np.asarray(states)
     f_arr, t_arr = np.asarray(fs).reshape(n, 3), np.asarray(ts).reshape(n, 3)
+    p = plant.plant.p
     return GeoClosedLoopResult(case, t, states, np.asarray(xs), f_arr, t_arr,
-                               trajectory_metrics(sc, plant.p, t, states, f_arr, t_arr), plant.p)
+                               trajectory_metrics(sc, p, t, states, f_arr, t_arr), p)

@@ -11,12 +11,12 @@ class GeoPositionLaw:
     ECI axis) and, with the lever-arm coupling, ``attitude``.
     """
 
-    def __init__(self, sc: dict, values: dict):
+    def __init__(self, sc: dict, values: dict, law=None):
         from ...geo.control import PdForceController
         self.sc, self.values = sc, dict(values)
-        self.law = PdForceController(values['pd_kp_force_N_per_m'], values['pd_kd_force_N_s_per_m'],
-                                     values['thrust_max_N'], values['coupling'],
-                                     sc['chaser']['lever_arm_body_m'])
+        self.law = law or PdForceController(values['pd_kp_force_N_per_m'],
+                                            values['pd_kd_force_N_s_per_m'], values['thrust_max_N'],
+                                            values['coupling'], sc['chaser']['lever_arm_body_m'])
         self.inputs = ('relative_state', 'reference_eci') + (
             ('attitude',) if self.law.needs_attitude else ())
 
@@ -44,13 +44,14 @@ class GeoAttitudeLaw:
     theta = +-90 deg (the eq 29 law's singularity; ``law: quaternion`` has none).
     """
 
-    def __init__(self, sc: dict, values: dict):
+    def __init__(self, sc: dict, values: dict, law=None):
         from ...attitude.pd_euler import AttitudePdController
         self.sc, self.values = sc, dict(values)
-        thrust = bool(values['orbital_rate_thrust_term'])
-        self.law = AttitudePdController(values['kp_torque_Nm_per_rad'], values['kd_torque_Nms_per_rad'],
-                                        values['torque_max_N_m'], values['law'], sc['chaser']['mass_kg'],
-                                        thrust, float(sc['simulation']['euler_warn_deg']))
+        self.law = law or AttitudePdController(
+            values['kp_torque_Nm_per_rad'], values['kd_torque_Nms_per_rad'], values['torque_max_N_m'],
+            values['law'], sc['chaser']['mass_kg'], bool(values['orbital_rate_thrust_term']),
+            float(sc['simulation']['euler_warn_deg']))
+        thrust = self.law.orbital_rate_thrust_term
         self.inputs = ('attitude', 'chaser_eci') + (('reference_eci', 'thrust_cmd') if thrust else ())
 
     def command(self, t_s: float, values: dict) -> LawOutput:
