@@ -137,7 +137,9 @@ def test_live_run_serves_every_topic_as_ros2_channels(live):
     for topic in GRAPH_TOPICS:
         ch = advertised[topic]
         assert (ch.encoding, ch.schema_encoding) == ('cdr', 'ros2msg'), ch
-        assert client.by_topic(topic), f'nothing received on {topic}'
+        # A refused subscription (the SDK's advertise/register race, counted) is sent again:
+        # every topic must still deliver.
+        assert client.by_topic(topic), f'nothing received on {topic} ({client.refused} refused)'
         for _t, msg in decoded(client, topic):   # every message decodes with its advertised schema
             assert msg is not None
     assert advertised['/orbit/relative_state'].schema_name == 'nav_msgs/msg/Odometry'

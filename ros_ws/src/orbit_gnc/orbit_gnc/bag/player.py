@@ -51,7 +51,6 @@ count and the largest absolute difference per topic (0.0: bit for bit).
 """
 from __future__ import annotations
 
-import importlib
 import sys
 import time
 from collections import Counter
@@ -60,6 +59,7 @@ from dataclasses import dataclass, field
 from orbit_gnc.bag.io.bag_reader import Bag
 from orbit_gnc.bag.io.errors import BagError
 from orbit_gnc.bag.io.qos_yaml import DURABILITY, RELIABILITY, code_of, parse_profiles
+from orbit_gnc.ros.raw_types import message_class, stamp_ns as header_stamp_ns
 
 # Keep-last depth of a best-effort topic (keep-all means nothing there).
 PLAY_DEPTH = 1000
@@ -224,11 +224,6 @@ def _answer_qos():
                       durability=DurabilityPolicy.VOLATILE)
 
 
-def _msg_class(type_name: str):
-    pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
-
-
 def _is_step_topic(name: str, type_name: str) -> bool:
     """A per-step input: a header-stamped state (Odometry, ``*Stamped``) or /clock."""
     if name == CLOCK_TOPIC:
@@ -236,13 +231,6 @@ def _is_step_topic(name: str, type_name: str) -> bool:
     short = type_name.rsplit('/', 1)[-1]
     return short == 'Odometry' or short.endswith('Stamped')
 
-
-def _stamp_ns(data: bytes) -> int:
-    """Header stamp (or a Clock's time): the first Time after the CDR encapsulation."""
-    import struct
-    e = '<' if bytes(data[:2]) == b'\x00\x01' else '>'
-    sec, nanosec = struct.unpack_from(e + 'iI', data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
@@ -294,7 +282,7 @@ def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
         for name in sorted(wanted):
             t = topics[name]
             try:
-                cls = _msg_class(t.type_name)
+                cls = message_class(t.type_name)
             except (ImportError, AttributeError, ValueError):
                 raise BagError(f'type {t.type_name} of {name} is not installed') from None
             session.pubs[name] = node.create_publisher(cls, name, _qos(t.qos_text))
@@ -499,7 +487,7 @@ class _Session:
         groups: dict[int, list] = {}
         for m in self.bag.messages(set(self.pubs)):
             try:
-                stamp = _stamp_ns(m.data)
+                stamp = header_stamp_ns(m.data)
             except Exception:  # noqa: BLE001 - too short to hold a stamp
                 raise BagError(f'{m.topic}: a message too short for a stamp') from None
             group = groups.setdefault(stamp, [])
@@ -554,13 +542,13 @@ class _Session:
             for m in messages:
                 if m.topic in clock_only:
                     continue
-                if (head and _stamp_ns(m.data) != _stamp_ns(head[0].data)) or \
+                if (head and header_stamp_ns(m.data) != header_stamp_ns(head[0].data)) or \
                         not _is_step_topic(m.topic, m.type_name):
                     pending = m
                     break
                 head.append(m)
             if head:
-                stamp0 = _stamp_ns(head[0].data)
+                stamp0 = header_stamp_ns(head[0].data)
                 seen.add(stamp0)
                 self.step_stamps.append(stamp0)
                 self._handshake(stamp0, [(m.topic, m.data) for m in head])
@@ -600,7 +588,7 @@ class _Session:
                     time.sleep(wait)
             if not rclpy.ok():
                 break
-            stamp = _stamp_ns(m.data) if m.topic in stamped else None
+            stamp = header_stamp_ns(m.data) if m.topic in stamped else None
             if stamp is not None and (sim_ns is None or stamp > sim_ns):
                 sim_ns = stamp
                 if clock_pub is not None:   # the new time first, then what is stamped with it

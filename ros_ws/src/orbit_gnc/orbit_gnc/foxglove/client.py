@@ -62,6 +62,7 @@ class FoxgloveClient:
     _subs: dict = field(default_factory=dict)             # subscription id -> channel id
     _next_sub: int = 1
     _retry: dict = field(default_factory=dict)            # channel id -> when to subscribe again
+    refused: int = 0                                      # subscriptions the server refused (counted)
 
     # -- connection ------------------------------------------------------------
     def connect(self, timeout_s: float = 30.0, give_up=None) -> 'FoxgloveClient':
@@ -178,6 +179,7 @@ class FoxgloveClient:
             # registered); subscribe to it again a moment later, as a user would.
             found = re.search(r'[Uu]nknown channel ID: (\d+)', msg.get('message', ''))
             if found:
+                self.refused += 1
                 cid = int(found.group(1))
                 for sub_id in [k for k, v in self._subs.items() if v == cid]:
                     del self._subs[sub_id]

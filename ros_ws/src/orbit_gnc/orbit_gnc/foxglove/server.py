@@ -27,6 +27,8 @@ import struct
 import threading
 import time
 
+from orbit_gnc.ros.raw_types import stamp_ns
+
 DEFAULT_PORT = 8765
 DEFAULT_HOST = '127.0.0.1'
 TF_TOPIC = '/foxglove/tf'
@@ -93,12 +95,6 @@ def is_step_type(topic: str, type_name: str) -> bool:
     short = type_name.rsplit('/', 1)[-1]
     return short == 'Odometry' or short.endswith('Stamped')
 
-
-def stamp_ns(data: bytes) -> int:
-    """The first Time after the CDR encapsulation (a header stamp or a Clock's time) [ns]."""
-    e = '<' if bytes(data[:2]) == b'\x00\x01' else '>'
-    sec, nanosec = struct.unpack_from(e + 'iI', data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def split_topic(topic: str) -> tuple[str, str]:

@@ -37,32 +37,17 @@ import os
 import sys
 import time
 
-from rcl_interfaces.msg import (
-    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-)
+from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from orbit_gnc.foxglove.server import PortError
+from orbit_gnc.ros.raw_types import message_class, read_only_descriptor
 from orbit_gnc.ros.spin import run
 
 NICE = 10
 
 
-def _descriptor(description: str, ptype: int, *, int_range=None, float_range=None):
-    desc = ParameterDescriptor(description=description, type=ptype, read_only=True)
-    if int_range:
-        desc.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
-    if float_range:
-        desc.floating_point_range = [FloatingPointRange(from_value=float_range[0],
-                                                        to_value=float_range[1], step=0.0)]
-    return desc
-
-
-def _message_class(type_name: str):
-    import importlib
-    pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 class FoxgloveBridgeNode(Node):
@@ -73,18 +58,18 @@ class FoxgloveBridgeNode(Node):
         s, i, d = (ParameterType.PARAMETER_STRING, ParameterType.PARAMETER_INTEGER,
                    ParameterType.PARAMETER_DOUBLE)
         p = self.declare_parameter
-        port = p('port', 8765, _descriptor('WebSocket port (0: any free one)', i,
+        port = p('port', 8765, read_only_descriptor('WebSocket port (0: any free one)', i,
                                            int_range=(0, 65535))).value
-        host = p('host', '127.0.0.1', _descriptor('address to listen on', s)).value
-        rate = p('scene_rate_hz', 20.0, _descriptor(
+        host = p('host', '127.0.0.1', read_only_descriptor('address to listen on', s)).value
+        rate = p('scene_rate_hz', 20.0, read_only_descriptor(
             'frames, scene and server time at most this often [Hz]', d,
             float_range=(0.1, 1000.0))).value
-        self.discovery_period = p('discovery_period', 0.2, _descriptor(
+        self.discovery_period = p('discovery_period', 0.2, read_only_descriptor(
             'graph polling period [s]', d, float_range=(0.01, 10.0))).value
-        self.qos_depth = p('qos_depth', 100, _descriptor(
+        self.qos_depth = p('qos_depth', 100, read_only_descriptor(
             'keep-last depth of each best-effort subscription [messages]', i,
             int_range=(1, 100000))).value
-        trail = p('trail_points', 20000, _descriptor(
+        trail = p('trail_points', 20000, read_only_descriptor(
             'trail points kept before thinning', i, int_range=(10, 10_000_000))).value
 
         from orbit_gnc.foxglove.server import LiveView
@@ -121,7 +106,7 @@ class FoxgloveBridgeNode(Node):
             if not self.get_publishers_info_by_topic(topic):
                 continue   # only readers so far
             try:
-                _message_class(types[0])
+                message_class(types[0])
                 schema = full_definition(types[0])
             except (ImportError, AttributeError, ValueError, BagError) as exc:
                 self.get_logger().warning(f'not served: {topic} [{types[0]}]: {exc}')
@@ -145,7 +130,7 @@ class FoxgloveBridgeNode(Node):
             forward(_topic, data)
 
         self.subs[topic] = self.create_subscription(
-            _message_class(self.types[topic]), topic, on_message, qos, raw=True)
+            message_class(self.types[topic]), topic, on_message, qos, raw=True)
 
     def finish(self) -> None:
         self.view.close()

@@ -37,16 +37,13 @@ scenario_yaml : str
 """
 from __future__ import annotations
 
-import importlib
 import re
 import sys
 import time
 from pathlib import Path
 
 import rclpy
-from rcl_interfaces.msg import (
-    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-)
+from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
 from rclpy.task import Future
 from rclpy.qos import (
@@ -58,27 +55,12 @@ from orbit_gnc.bag.io.mcap_bag_writer import COMPRESSIONS, BagWriter
 from orbit_gnc.bag.io.qos_yaml import profile_to_dict
 from orbit_gnc.bag.io.topic_record import TopicRecord
 from orbit_gnc.bag.io.type_hash import type_hash
+from orbit_gnc.ros.raw_types import message_class, read_only_descriptor
 from orbit_gnc.ros.spin import run
 
 MAX_INT = 2**62
 
 
-def _descriptor(description: str, ptype: int, *, int_range: tuple[int, int] | None = None,
-                float_range: tuple[float, float] | None = None) -> ParameterDescriptor:
-    desc = ParameterDescriptor(description=description, type=ptype, read_only=True)
-    if int_range:
-        desc.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1],
-                                           step=1)]
-    if float_range:
-        desc.floating_point_range = [FloatingPointRange(from_value=float_range[0],
-                                                        to_value=float_range[1], step=0.0)]
-    return desc
-
-
-def _message_class(type_name: str):
-    """Import the Python class of ``pkg/msg/Type`` (needed by rclpy even for raw)."""
-    pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 def _load_scenario_text(name_or_path: str) -> dict[str, str]:
@@ -102,32 +84,32 @@ class McapRecorderNode(Node):
             ParameterType.PARAMETER_DOUBLE
         default_out = time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         p = self.declare_parameter
-        self.output = p('output', default_out, _descriptor(
+        self.output = p('output', default_out, read_only_descriptor(
             'bag folder to create (rosbag2 layout: metadata.yaml + NAME_N.mcap)', s)).value
-        self.topic_list = list(p('topics', [''], _descriptor(
+        self.topic_list = list(p('topics', [''], read_only_descriptor(
             'topics to record; empty = all', ParameterType.PARAMETER_STRING_ARRAY)).value)
         self.topic_list = [t for t in self.topic_list if t]
-        self.topic_regex = p('topic_regex', '', _descriptor(
+        self.topic_regex = p('topic_regex', '', read_only_descriptor(
             'record only topics matching this regular expression (re.search)', s)).value
-        self.exclude_regex = p('exclude_regex', '', _descriptor(
+        self.exclude_regex = p('exclude_regex', '', read_only_descriptor(
             'never record topics matching this regular expression', s)).value
-        max_size = p('max_bag_size', 0, _descriptor(
+        max_size = p('max_bag_size', 0, read_only_descriptor(
             'split files at this size [B]; 0 = never', i, int_range=(0, MAX_INT))).value
-        max_duration = p('max_bag_duration', 0.0, _descriptor(
+        max_duration = p('max_bag_duration', 0.0, read_only_descriptor(
             'split files spanning this duration [s]; 0 = never', d,
             float_range=(0.0, 1.0e9))).value
-        compression = p('compression', 'zstd', _descriptor(
+        compression = p('compression', 'zstd', read_only_descriptor(
             f'chunk compression, one of {sorted(COMPRESSIONS)}', s)).value
-        chunk_size = p('chunk_size', 1 << 20, _descriptor(
+        chunk_size = p('chunk_size', 1 << 20, read_only_descriptor(
             'uncompressed MCAP chunk size [B]', i, int_range=(4096, 1 << 30))).value
-        chunk_interval = p('chunk_interval', 1.0, _descriptor(
+        chunk_interval = p('chunk_interval', 1.0, read_only_descriptor(
             'longest time a non-empty chunk is held in memory [s]', d,
             float_range=(0.01, 3600.0))).value
-        self.discovery_period = p('discovery_period', 0.1, _descriptor(
+        self.discovery_period = p('discovery_period', 0.1, read_only_descriptor(
             'graph polling period for new topics [s]', d, float_range=(0.01, 10.0))).value
-        self.qos_depth = p('qos_depth', 10000, _descriptor(
+        self.qos_depth = p('qos_depth', 10000, read_only_descriptor(
             'subscription queue depth [messages]', i, int_range=(1, 1_000_000))).value
-        scenario = p('scenario_yaml', '', _descriptor(
+        scenario = p('scenario_yaml', '', read_only_descriptor(
             'scenario name or YAML path stored in the bag (orbit_gnc_scenario record)', s)).value
 
         if compression not in COMPRESSIONS:
@@ -186,7 +168,7 @@ class McapRecorderNode(Node):
 
     def _subscribe(self, topic: str, type_name: str, pubs) -> None:
         try:
-            msg_class = _message_class(type_name)
+            msg_class = message_class(type_name)
         except (ImportError, AttributeError, ValueError):
             self.get_logger().warning(f'cannot record {topic}: type {type_name} not installed')
             self._recorded[topic] = None
