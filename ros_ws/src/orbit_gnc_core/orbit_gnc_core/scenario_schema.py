@@ -249,6 +249,14 @@ LEO_SCHEMA = Map({
             'discretisation': Choice(('zoh', 'euler'), required=False),
             'feedforward': Bool(required=False),
             'soft_penalty': Num('-', 0.0, lo_open=True, required=False),
+            'terminal': Choice(('none', 'riccati'), required=False,
+                               doc="none: the paper's form; riccati: terminal LQR and cost (stable)"),
+            'terminal_region_m': Num('m', 0.0, 1.0e7, lo_open=True, required=False,
+                                     doc='riccati: position box (at rest) inside the terminal set'),
+            'soft': Choice(('fallback', 'l1'), required=False,
+                           doc='fallback: hard QP then soft QP; l1: one exact-penalty QP'),
+            'l1_penalty': Num('-', 0.0, lo_open=True, required=False,
+                              doc='l1: price of 1 km of bound violation (normalised QP cost)'),
             'osqp': OSQP_SETTINGS,
         }, required=False),
         'mpc_fuel': Map({
@@ -539,13 +547,18 @@ def _check_vec(spec: Vec, value, key: str, name: str) -> None:
 
 
 # --- checks across keys ------------------------------------------------------------
+# What the quadratic MPC reads (control/factory.py); their defaults are in config/leo.yaml only.
+MPC_SETTINGS = ('np', 'nc', 'q', 'r', 'feedforward', 'soft_penalty', 'osqp', 'terminal',
+                'terminal_region_m', 'soft', 'l1_penalty')
+
+
 def check_leo(sc: dict, name: str) -> None:
     """Checks across keys of a LEO scenario (one line, the first problem)."""
     ctrl = sc['controller']
     kind = ctrl.get('kind', 'mpc')
     mpc = ctrl.get('mpc') or {}
     if kind in ('mpc', 'lqr', 'lqr_saturated'):
-        wanted = ('np', 'nc', 'q', 'r') if kind == 'mpc' else ('q', 'r')
+        wanted = MPC_SETTINGS if kind == 'mpc' else ('q', 'r')
         for k in wanted:
             if k not in mpc:
                 spec = LEO_SCHEMA.fields['controller'].fields['mpc'].fields[k]

@@ -41,6 +41,14 @@ controller:
     discretisation: zoh       # zoh (exact) | euler (the paper's eq 10)
     feedforward: true         # eq 18: disturbance feed-forward from the controller's J2 + drag model
     soft_penalty: 0.05        # soft fallback: price of a bound violation relative to one step's output weight
+    terminal: none            # none (the paper's form: inputs held after nc) | riccati (after nc the terminal
+                              # LQR, and its cost to go as terminal cost: stable for every horizon;
+                              # docs/leo_stable_mpc.md, scenario leo_mpc_stable)
+    terminal_region_m: 1000.0 # riccati: the terminal LQR is the most aggressive one whose invariant set
+                              # (thrust within limits) holds every position within this box, at rest
+    soft: fallback            # fallback (hard QP, then the soft QP if infeasible) | l1 (one exact-penalty QP)
+    l1_penalty: 3.0           # l1: price of 1 km of bound violation (QP cost normalised to a unit Hessian);
+                              # 5 and more chase the infeasible dy, dz >= 0 and diverge (docs/leo_stable_mpc.md)
     osqp:
       eps_abs: 1.0e-6
       eps_rel: 1.0e-6

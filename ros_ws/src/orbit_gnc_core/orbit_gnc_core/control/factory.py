@@ -53,11 +53,14 @@ def make_position_controller(sc: dict, kind: str | None = None):
     if kind in ('lqr', 'lqr_saturated'):
         return LqrController(model, mpc_cfg['q'], mpc_cfg['r'], u_max, saturate=(kind == 'lqr_saturated'),
                              feedforward=ctrl.get('lqr', {}).get('feedforward', False))
+    # Every setting from the scenario: its defaults live in config/leo.yaml only (the schema
+    # requires them for controller.kind mpc).
     return MpcController(model, mpc_cfg['np'], mpc_cfg['nc'], mpc_cfg['q'], mpc_cfg['r'], u_max,
                          mpc_cfg.get('output_min_m'), mpc_cfg.get('output_max_m'),
-                         feedforward=mpc_cfg.get('feedforward', True),
-                         soft_penalty=mpc_cfg.get('soft_penalty', 0.05),
-                         osqp_settings=mpc_cfg.get('osqp'))
+                         feedforward=mpc_cfg['feedforward'], soft_penalty=mpc_cfg['soft_penalty'],
+                         osqp_settings=mpc_cfg['osqp'], terminal=mpc_cfg['terminal'],
+                         soft=mpc_cfg['soft'], terminal_region_m=mpc_cfg['terminal_region_m'],
+                         l1_penalty=mpc_cfg['l1_penalty'])
 
 
 def _steps(name: str, seconds, dt_s: float) -> int:

@@ -12,6 +12,18 @@ q, l, u and warm-starts from the shifted previous plan. Fallbacks, in
 order, when OSQP does not return a solution: a soft-constrained QP (slack on
 the output bounds, heavy L1+L2 penalty), then the shifted previous plan,
 then zero thrust. The command is always clipped to the limits.
+
+Two options, both off in the paper's form (``terminal: none``, ``soft: fallback``):
+
+- ``terminal: riccati``, stable by construction (module ``terminal``): after the
+  Nc free moves the plan follows a terminal LQR u = -K_f x (instead of holding
+  the last move) and pays the terminal cost x_Np' P_f x_Np, so the QP's cost is
+  the plan's infinite-horizon cost and the optimal cost decreases along the
+  closed loop. Its QP is solved whitened (see :meth:`MpcController._build_stable`).
+- ``soft: l1``, exact penalty: one QP with a slack per output bound priced per
+  unit (L1) instead of the hard QP and its fallback (the hard QP is tried first
+  only near the reference after a plan that kept the bounds, where the L1 QP is
+  degenerate and slow). See :meth:`MpcController._build_l1`.
 """
 from __future__ import annotations
 
@@ -20,17 +32,42 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from ..validation import (ParameterError, require_bounds, require_int_range,
+from ..validation import (ParameterError, require_bounds, require_choice, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 from .osqp_problem import OsqpProblem
 from .output import ControlOutput
 from .prediction import condensed_prediction
+from .terminal import POSITION_OUTPUT, choose_gain_scale, dual_mode_prediction
 
 M_PER_KM = 1000.0
 ACCEPTED = {'solved', 'solved inaccurate'}
 DEFAULT_OSQP = {'eps_abs': 1e-6, 'eps_rel': 1e-6, 'max_iter': 10000, 'polishing': True}
+TERMINALS = ('none', 'riccati')     # the paper's form | terminal LQR and cost (stable)
+SOFT_MODES = ('fallback', 'l1')     # hard QP, then the soft fallback QP | the exact-penalty QP
+L1_SLACK_TOL = 10.0                 # an L1 slack above 10 eps_abs [km] is a planned violation
+# Stable form: the whitened QP unless the unconstrained minimiser asks for more than this
+# many times the thrust limit (far from the reference: the thrust box decides, and OSQP
+# converges in the plain coordinates, not in the whitened ones; measured, bench below).
+WHITE_MAX_W = 3.0
+
+
+class _Coords:
+    """The OSQP problems (hard, soft fallback, L1) in one choice of variable z, W = T z."""
+
+    def __init__(self, white, white_inv):
+        self.T, self.T_inv = white, white_inv     # None: z = W
+        self.hard = self.soft = self.l1 = None
+
+    def q(self, q):
+        return q if self.T is None else self.T.T @ q
+
+    def start(self, w):
+        return w if self.T is None else self.T_inv @ w
+
+    def moves(self, z):
+        return z if self.T is None or z is None else self.T @ z
 
 
 class MpcController:
@@ -50,6 +87,15 @@ class MpcController:
         small: a violation priced above tracking makes the fallback chase an
         infeasible bound (y >= 0 early in the manoeuvre) and diverge.
     osqp_settings : OSQP settings (eps_abs, eps_rel, max_iter, polish, ...)
+    terminal : 'none' (the paper's form: inputs held after Nc, no terminal term) or
+        'riccati' (terminal LQR after Nc and its cost to go: stable for every horizon)
+    soft : 'fallback' (hard QP, then the soft QP when it is infeasible) or 'l1'
+        (one exact-penalty QP: bounds exact whenever a plan keeping them exists and
+        ``l1_penalty`` exceeds their multipliers)
+    terminal_region_m : ``riccati``: the terminal LQR is the most aggressive whose
+        admissible invariant ellipsoid holds every position within this box, at rest [m]
+    l1_penalty : ``l1``: price of 1 km of output-bound violation, in units of the QP's
+        normalised cost (its Hessian's largest diagonal entry is 1)
 
     Examples
     --------
@@ -63,7 +109,8 @@ class MpcController:
 
     def __init__(self, model: DiscreteCW, n_pred, n_ctrl, q, r, max_force_N,
                  output_min_m=None, output_max_m=None, feedforward=True,
-                 soft_penalty=0.05, osqp_settings=None):
+                 soft_penalty=0.05, osqp_settings=None, terminal='none', soft='fallback',
+                 terminal_region_m=1000.0, l1_penalty=3.0):
         self.n_pred = require_int_range('controller.mpc.np', n_pred, 1, 2000)
         self.n_ctrl = require_int_range('controller.mpc.nc', n_ctrl, 1, 2000)
         if self.n_ctrl > self.n_pred:
@@ -75,15 +122,61 @@ class MpcController:
         self.y_min_m, self.y_max_m = require_bounds('controller.mpc.output_m', output_min_m, output_max_m, 3)
         self.feedforward = bool(feedforward)
         self.soft_penalty = require_positive('controller.mpc.soft_penalty', soft_penalty)
+        self.terminal = require_choice('controller.mpc.terminal', terminal, set(TERMINALS))
+        self.soft = require_choice('controller.mpc.soft', soft, set(SOFT_MODES))
+        self.terminal_region_m = require_positive('controller.mpc.terminal_region_m', terminal_region_m)
+        self.l1_penalty = require_positive('controller.mpc.l1_penalty', l1_penalty)
+        self.terminal_controller = None   # the stable form's TerminalController
         self.settings = {**DEFAULT_OSQP, **(osqp_settings or {}), 'verbose': False}
         self._build(require_weight_matrix('controller.mpc.q', q, 3, positive=False),
                     require_weight_matrix('controller.mpc.r', r, 3, positive=True))
         self._plan = None
+        self._kept = False
         self._soft_slack = None   # slacks of the last step when it took the soft fallback
         self.stats = {'solves': 0, 'fallbacks': 0}
 
     # -- set-up (once) ------------------------------------------------------
     def _build(self, q, r):
+        self._lin = None          # the stable form's linear cost map on [x; d] (paper form: _gq)
+        self._end_map = None      # the stable form's x_Np map
+        if self.terminal == 'none':
+            self._build_paper(q, r)
+            self._coords = [_Coords(None, None)]
+        else:
+            white_inv = self._build_stable(q, r)
+            # Whitened first (index 0), the plain coordinates second.
+            self._coords = [_Coords(np.linalg.inv(white_inv), white_inv), _Coords(None, None)]
+        n_w = 3 * self.n_ctrl
+        self._n_w, self._n_y = n_w, self._g_km.shape[0]
+        # Bound vectors reused every step: the first n_w rows (|w| <= 1) never change.
+        self._l_hard = np.concatenate((-np.ones(n_w), self._y_lo_km))
+        self._u_hard = np.concatenate((np.ones(n_w), self._y_hi_km))
+        for c in self._coords:
+            self._build_coords(c)
+
+    def _build_coords(self, c: _Coords):
+        n_w, n_y = self._n_w, self._n_y
+        if c.T is None:
+            p_qp, box, g_qp = sp.csc_matrix(np.triu(self._p)), sp.eye(n_w), self._g_km
+        else:
+            p_qp, box, g_qp = sp.eye(n_w, format='csc'), sp.csc_matrix(c.T), self._g_km @ c.T
+        a_hard = np.vstack((np.eye(n_w) if c.T is None else c.T, g_qp))
+        c.hard = OsqpProblem(p_qp, sp.csc_matrix(a_hard), self._l_hard, self._u_hard, self.settings)
+        # Soft fallback: slack on the output bounds, heavy L1+L2 penalty.
+        penalty = self.soft_penalty * float(np.max(self._q_km)) / self._cost_scale
+        p_soft = sp.block_diag((p_qp, penalty * sp.eye(n_y)), format='csc')
+        a_soft = sp.bmat([[box, None],
+                          [sp.csc_matrix(g_qp), sp.eye(n_y)],
+                          [sp.csc_matrix(g_qp), -sp.eye(n_y)],
+                          [None, sp.eye(n_y)]], format='csc')
+        self._soft_q_slack = penalty * np.ones(n_y)
+        c.soft = OsqpProblem(p_soft, a_soft, np.zeros(n_w + 3 * n_y), np.ones(n_w + 3 * n_y),
+                             self.settings)
+        if self.soft == 'l1':
+            self._build_l1(c, p_qp, a_soft)
+
+    def _build_paper(self, q, r):
+        """The paper's form: output cost over Np, inputs held after Nc, no terminal term."""
         pred = condensed_prediction(self.model, self.n_pred, self.n_ctrl, self.u_max_N)
         self._f_km = np.hstack((pred.Fx, pred.Fd)) / M_PER_KM   # y_free = F [x; d]
         self._xd = np.zeros(9)
@@ -98,29 +191,84 @@ class MpcController:
         self._p = hess / self._cost_scale
         self._gq = g_km.T @ q_bar / self._cost_scale       # q = _gq @ y_free
         self._g_km = g_km
-        n_w, n_y = 3 * self.n_ctrl, 3 * self.n_pred
-        self._n_w, self._n_y = n_w, n_y
         self._y_lo_km = np.tile(self.y_min_m, self.n_pred) / M_PER_KM
         self._y_hi_km = np.tile(self.y_max_m, self.n_pred) / M_PER_KM
-        a_hard = np.vstack((np.eye(n_w), g_km))
-        # Bound vectors reused every step: the first n_w rows (|w| <= 1) never change.
-        self._l_hard = np.concatenate((-np.ones(n_w), self._y_lo_km))
-        self._u_hard = np.concatenate((np.ones(n_w), self._y_hi_km))
-        self._hard = OsqpProblem(sp.csc_matrix(np.triu(self._p)), sp.csc_matrix(a_hard),
-                                 self._l_hard, self._u_hard, self.settings)
-        self._build_soft()
 
-    def _build_soft(self):
+    def _build_stable(self, q, r) -> np.ndarray:
+        """Stable by construction (``terminal: riccati``, module ``terminal``).
+
+        Nc free moves, then the terminal LQR u_k = -K_f x_k up to Np (instead of the held
+        last move), and the terminal cost x_Np' (P_f - Q_x) x_Np: the QP's cost is the
+        infinite-horizon cost of the plan (tail inputs included). The rows are the paper's:
+        the outputs y_1..y_Np [km] against eq 17's bounds. Returns L' (P = L L').
+
+        The Hessian spans 8 to 10 decades (P_f of a low-gain LQR against the input weight),
+        and OSQP's absolute tolerance then leaves the first move wrong by 30-100 % near the
+        reference (metre-level offsets in closed loop, measured). So OSQP also gets the QP
+        whitened, z = L' W: Hessian the identity, rows G L'^-1, the same minimiser, 50-70
+        iterations to 4e-5 of the limit. Far from the reference (the thrust box decides),
+        the whitened QP stalls and the plain one converges: :data:`WHITE_MAX_W` chooses.
+        """
+        n_p, n_c = self.n_pred, self.n_ctrl
+        q_state = POSITION_OUTPUT.T @ q @ POSITION_OUTPUT
+        tc = choose_gain_scale(self.model, q_state, r, self.u_max_N, self.terminal_region_m)
+        self.terminal_controller = tc
+        pred = dual_mode_prediction(self.model, n_p, n_c, self.u_max_N, tc.K)
+        q_bar = np.kron(np.eye(n_p), q)
+        r_free = np.kron(np.eye(n_c), np.diag(self.u_max_N) @ r @ np.diag(self.u_max_N))
+        r_tail = np.kron(np.eye(n_p - n_c), r)
+        w_end = tc.P - q_state       # x_Np' Q_x x_Np is already the last output term
+        hess = (pred.Gy.T @ q_bar @ pred.Gy + r_free + pred.Gu.T @ r_tail @ pred.Gu
+                + pred.Gn.T @ w_end @ pred.Gn)
+        hess = 0.5 * (hess + hess.T)
+        lin = pred.Gy.T @ q_bar @ pred.Fy + pred.Gu.T @ r_tail @ pred.Fu + pred.Gn.T @ w_end @ pred.Fn
+        self._q_km = np.diag(q) * M_PER_KM**2
+        self._cost_scale = float(np.max(np.abs(np.diag(hess))))
+        self._p = hess / self._cost_scale
+        self._lin = lin / self._cost_scale
+        # The cost's part free of W: J = W' H W + 2 W' lin [x; d] + [x; d]' M [x; d] (SI).
+        self._cost_const = (pred.Fy.T @ q_bar @ pred.Fy + pred.Fu.T @ r_tail @ pred.Fu
+                            + pred.Fn.T @ w_end @ pred.Fn)
+        # The unconstrained minimiser -P^-1 q as a map on [x; d]: when it keeps every bound
+        # it is the QP's solution, exactly (the QP is convex), and OSQP is not called.
+        self._w_free = -np.linalg.solve(self._p, self._lin)
+        self._end_map = (pred.Fn, pred.Gn)   # x_Np = Fn [x; d] + Gn W
+        self._f_km = pred.Fy / M_PER_KM
+        self._g_km = pred.Gy / M_PER_KM
+        self._xd = np.zeros(9)
+        self._no_dist = np.zeros(3)
+        self._y_lo_km = np.tile(self.y_min_m, n_p) / M_PER_KM
+        self._y_hi_km = np.tile(self.y_max_m, n_p) / M_PER_KM
+        return np.linalg.cholesky(self._p).T
+
+    def _build_l1(self, c: _Coords, p_qp, a_soft):
+        """Exact penalty (``soft: l1``): one QP, a slack s >= 0 per output bound row priced
+        ``l1_penalty`` per km, plus 1/2 s^2 (per km^2: the scale of the normalised Hessian;
+        measured: 50 OSQP iterations a step, against 600-10,000 with the soft fallback's tiny
+        quadratic weight). The quadratic term leaves the penalty exact: its slope at s = 0 is
+        ``l1_penalty``.
+
+        When a plan keeping every bound exists and the price exceeds the bounds' Lagrange
+        multipliers, the slacks are zero and the plan is the hard QP's (exact penalty);
+        otherwise the plan trades violation against cost at that price.
+        """
         n_w, n_y = self._n_w, self._n_y
-        penalty = self.soft_penalty * float(np.max(self._q_km)) / self._cost_scale
-        p_soft = sp.block_diag((sp.csc_matrix(np.triu(self._p)), penalty * sp.eye(n_y)), format='csc')
-        a_soft = sp.bmat([[sp.eye(n_w), None],
-                          [sp.csc_matrix(self._g_km), sp.eye(n_y)],
-                          [sp.csc_matrix(self._g_km), -sp.eye(n_y)],
-                          [None, sp.eye(n_y)]], format='csc')
-        self._soft_q_slack = penalty * np.ones(n_y)
-        self._soft = OsqpProblem(p_soft, a_soft, np.zeros(n_w + 3 * n_y), np.ones(n_w + 3 * n_y),
-                                 self.settings)
+        p_l1 = sp.block_diag((p_qp, sp.eye(n_y)), format='csc')
+        self._l1_q_slack = self.l1_penalty * np.ones(n_y)
+        lo = np.concatenate((-np.ones(n_w), np.zeros(n_y), np.full(n_y, -np.inf), np.zeros(n_y)))
+        hi = np.concatenate((np.ones(n_w), np.full(n_y, np.inf), np.zeros(n_y), np.full(n_y, np.inf)))
+        self._l1_lo, self._l1_hi = lo, hi
+        self._l1_tol_km = L1_SLACK_TOL * float(self.settings.get('eps_abs', 1e-3))
+        c.l1 = OsqpProblem(p_l1, a_soft, lo, hi, self.settings)
+
+    @property
+    def _hard(self) -> OsqpProblem:
+        """The hard QP in the plain coordinates (the paper form's only one)."""
+        return self._coords[-1].hard
+
+    @property
+    def _soft(self) -> OsqpProblem:
+        return self._coords[-1].soft
 
     # -- each step ----------------------------------------------------------
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
@@ -131,61 +279,134 @@ class MpcController:
         if not load_state(x, a, self.feedforward and a_dist_hill is not None, self._xd):
             return self._fallback(t0, 'non_finite_state', {})
         y_free = self._f_km @ self._xd
-        q = self._gq @ y_free
         n_w = self._n_w
         output_bounds(self._y_lo_km, self._y_hi_km, y_free, self._l_hard, self._u_hard, n_w,
-                      self._hard.inf)
+                      self._coords[0].hard.inf)
         lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
-        self._hard.update(q, self._l_hard, self._u_hard, clipped=True)
+        # soft: l1 tries the hard QP first only near the reference after a plan that kept the
+        # bounds (there the L1 QP is degenerate, bounds active at zero slack, and OSQP needs
+        # 10^3-10^4 iterations; the hard plan is its solution whenever the penalty is exact).
+        kept = self._plan is not None and self._kept
+        if self._lin is None:
+            return self._solve(self._coords[0], self._gq @ y_free, lo, hi, t0, last=True,
+                               hard_first=self.soft != 'l1' or kept)
+        q = self._lin @ self._xd
+        w = self._w_free @ self._xd
+        w_max = float(np.max(np.abs(w)))
+        if w_max <= 1.0:
+            gw = self._g_km @ w
+            if np.all(gw >= lo) and np.all(gw <= hi):
+                self.stats['solves'] += 1
+                info = {'solver_status': 'unconstrained', 'iterations': 0, 'osqp_run_time_ms': 0.0}
+                if self.soft == 'l1':
+                    info['max_slack_m'] = 0.0
+                return self._accept_clipped(w, t0, 'ok', info)
+        near = w_max <= WHITE_MAX_W
+        order = self._coords if near else self._coords[::-1]
+        hard_first = self.soft != 'l1' or (near and kept)
+        out = self._solve(order[0], q, lo, hi, t0, last=False, hard_first=hard_first)
+        if out is None:
+            out = self._solve(order[1], q, lo, hi, t0, last=True, hard_first=hard_first)
+        return out
+
+    def _solve(self, c: _Coords, q, lo, hi, t0, last: bool, hard_first: bool = True):
+        """The chain in coordinates ``c``: the hard QP, then the soft fallback or the L1 QP
+        (``soft: l1`` goes straight to its QP unless ``hard_first``).
+
+        Returns None on failure unless ``last`` (then the shifted plan or zero thrust)."""
+        if self.soft == 'l1' and not hard_first:
+            self.stats['solves'] += 1
+            info = {'solver_status': 'not tried', 'iterations': 0, 'osqp_run_time_ms': 0.0}
+            return self._solve_l1(c, q, lo, hi, t0, info, last)
+        n_w = self._n_w
+        c.hard.update(c.q(q), self._l_hard, self._u_hard, clipped=True)
         if self._plan is not None:
-            self._hard.warm_start(self._shifted_plan())
-        status, w, y, iterations, run_time_s = self._hard.solve_raw()
+            c.hard.warm_start(c.start(self._shifted_plan()))
+        status, w, y, iterations, run_time_s = c.hard.solve_raw()
         self.stats['solves'] += 1
         info = {'solver_status': status, 'iterations': iterations, 'osqp_run_time_ms': 1e3 * run_time_s}
         if status in ACCEPTED:
             w_clipped = np.empty(n_w)
-            finite, active = clipped_moves(w, y, 1e-7, w_clipped)
+            finite, active = clipped_moves(c.moves(w), y, 1e-7, w_clipped)
             if finite:
                 info['active_constraints'] = active
+                if self.soft == 'l1':
+                    info['max_slack_m'] = 0.0
                 return self._accept_clipped(w_clipped, t0, 'ok', info)
-        return self._solve_soft(q, lo, hi, t0, info)
+        if self.soft == 'l1':
+            return self._solve_l1(c, q, lo, hi, t0, info, last)
+        return self._solve_soft(c, q, lo, hi, t0, info, last)
 
-    def _solve_soft(self, q, lo, hi, t0, info):
+    def _solve_soft(self, c, q, lo, hi, t0, info, last=True):
         n_w, n_y = self._n_w, self._n_y
         big = np.inf
-        self._soft.update(np.concatenate((q, self._soft_q_slack)),
-                          np.concatenate((-np.ones(n_w), lo, np.full(n_y, -big), np.zeros(n_y))),
-                          np.concatenate((np.ones(n_w), np.full(n_y, big), hi, np.full(n_y, big))))
+        c.soft.update(np.concatenate((c.q(q), self._soft_q_slack)),
+                      np.concatenate((-np.ones(n_w), lo, np.full(n_y, -big), np.zeros(n_y))),
+                      np.concatenate((np.ones(n_w), np.full(n_y, big), hi, np.full(n_y, big))))
         if self._plan is not None:
             # Warm start as the hard QP does: the shifted plan, and the shifted slacks if the
             # last step was a soft one too (measured: 40 % fewer iterations on the paper case).
-            s = self._soft_slack
-            s = np.zeros(n_y) if s is None else np.concatenate((s[3:], s[-3:]))
-            self._soft.warm_start(np.concatenate((self._shifted_plan(), s)))
-        res = self._soft.solve()
+            c.soft.warm_start(np.concatenate((c.start(self._shifted_plan()), self._shifted_slack())))
+        res = c.soft.solve()
         info['soft_solver_status'] = res.status
         info['soft_osqp_run_time_ms'] = 1e3 * res.run_time_s
         info['iterations'] += res.iterations
         if res.status in ACCEPTED and np.all(np.isfinite(res.x)):
             info['max_slack_m'] = float(np.max(res.x[n_w:]) * M_PER_KM)
             self.stats['fallbacks'] += 1
-            out = self._accept(res.x[:n_w], t0, 'soft_constraints', info)
+            out = self._accept(c.moves(res.x[:n_w]), t0, 'soft_constraints', info)
             self._soft_slack = res.x[n_w:].copy()
             return out
-        return self._fallback(t0, 'solver_failed', info)
+        return self._fallback(t0, 'solver_failed', info) if last else None
+
+    def _solve_l1(self, c, q, lo, hi, t0, info, last=True):
+        n_w, n_y = self._n_w, self._n_y
+        self._l1_lo[n_w:n_w + n_y] = lo
+        self._l1_hi[n_w + n_y:n_w + 2 * n_y] = hi
+        c.l1.update(np.concatenate((c.q(q), self._l1_q_slack)), self._l1_lo, self._l1_hi)
+        if self._plan is not None:
+            c.l1.warm_start(np.concatenate((c.start(self._shifted_plan()), self._shifted_slack())))
+        res = c.l1.solve()
+        info['soft_solver_status'] = res.status
+        info['soft_osqp_run_time_ms'] = 1e3 * res.run_time_s
+        info['iterations'] += res.iterations
+        if res.status in ACCEPTED and np.all(np.isfinite(res.x)):
+            slack = np.maximum(res.x[n_w:], 0.0)
+            info['max_slack_m'] = float(np.max(slack) * M_PER_KM)
+            violated = bool(np.max(slack) > self._l1_tol_km)
+            if violated:
+                self.stats['fallbacks'] += 1
+            out = self._accept(c.moves(res.x[:n_w]), t0, 'soft_constraints' if violated else 'ok', info)
+            self._soft_slack = res.x[n_w:].copy()
+            return out
+        return self._fallback(t0, 'solver_failed', info) if last else None
+
+    def _shifted_slack(self) -> np.ndarray:
+        """The last soft step's slacks one step on (zeros after a hard step)."""
+        s = self._soft_slack
+        return np.zeros(self._n_y) if s is None else np.concatenate((s[3:], s[-3:]))
 
     def _accept(self, w, t0, status, info):
         return self._accept_clipped(np.minimum(np.maximum(w, -1.0), 1.0), t0, status, info)
 
     def _accept_clipped(self, w, t0, status, info):
         self._plan = w
+        self._kept = status == 'ok'   # the plan keeps every bound
         self._soft_slack = None   # set again by the soft path when it was the one accepted
+        if self._end_map is not None:
+            # Does the plan end in the terminal set {x' P_f x <= alpha}? (From there on the
+            # terminal LQR keeps the thrust within its limits: the guarantee's region.)
+            fn, gn = self._end_map
+            x_end = fn @ self._xd + gn @ w
+            tc = self.terminal_controller
+            info['terminal_set'] = bool(x_end @ tc.P @ x_end <= tc.alpha)
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(self.u_max_N * w[:3], status, info)
 
     def _fallback(self, t0, reason, info):
         self.stats['fallbacks'] += 1
         self._soft_slack = None
+        self._kept = False
         info['fallback_reason'] = reason
         if self._plan is not None:
             self._plan = self._shifted_plan()
@@ -203,6 +424,20 @@ class MpcController:
         shifted[:-3] = plan[3:]
         shifted[-3:] = plan[-3:]
         return shifted
+
+    def plan_cost(self, x_hill, a_dist_hill=None) -> float:
+        """The stable form's cost (SI, infinite horizon) of the last plan from ``x_hill``.
+
+        Sum of y'Qy + u'Ru over the plan and the terminal LQR after it (no slack terms):
+        the Lyapunov function of the stable form's closed loop on its own model.
+        """
+        if self._end_map is None or self._plan is None:
+            raise ValueError('plan_cost needs the stable form (terminal: riccati) and a plan')
+        xd = np.concatenate((np.asarray(x_hill, dtype=float),
+                             np.zeros(3) if a_dist_hill is None else np.asarray(a_dist_hill, dtype=float)))
+        w = self._plan
+        scaled = w @ self._p @ w + 2.0 * w @ (self._lin @ xd)
+        return float(scaled * self._cost_scale + xd @ self._cost_const @ xd)
 
     def reset(self):
         """Forget the previous plan (after a restart or a large state jump)."""
