@@ -110,3 +110,26 @@ def test_consecutive_soft_steps_are_warm_started():
     assert warm_its < cold_its
     ok = warm.command(0.0, np.array([1000.0, 0, 0, 0, 0, 0]))
     assert ok.status == 'ok' and warm._soft_slack is None   # the next soft step starts its slacks at 0
+
+
+def test_a_controller_built_in_code_starts_from_the_scenario_defaults():
+    """config/leo.yaml is the one place the MPC's defaults live: a controller built with no
+    options equals the one the factory builds from leo_mpc, step for step."""
+    from orbit_gnc_core.control.factory import make_position_controller, prediction_model
+    from orbit_gnc_core.scenario import load_scenario
+
+    sc = load_scenario('leo_mpc')
+    cfg = sc['controller']['mpc']
+    from_scenario = make_position_controller(sc)
+    in_code = MpcController(prediction_model(sc), cfg['np'], cfg['nc'], cfg['q'], cfg['r'],
+                            sc['thrusters']['max_force_N'], cfg['output_min_m'], cfg['output_max_m'])
+    assert in_code.settings == from_scenario.settings
+    assert in_code.settings['polishing'] == cfg['osqp']['polishing']
+    for name in ('soft_penalty', 'terminal', 'soft', 'terminal_region_m', 'l1_penalty', 'feedforward'):
+        assert getattr(in_code, name) == getattr(from_scenario, name) == cfg[name], name
+    x = np.array([1000.0, 1000.0, 1000.0, 0.0, 0.0, 0.0])
+    for k in range(5):
+        a, b = in_code.command(60.0 * k, x), from_scenario.command(60.0 * k, x)
+        assert np.array_equal(a.u_hill_N, b.u_hill_N)
+    # A partial OSQP block overrides only what it names.
+    assert _mpc(osqp_settings={'max_iter': 77}).settings['eps_abs'] == cfg['osqp']['eps_abs']

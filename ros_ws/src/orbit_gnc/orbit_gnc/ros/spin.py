@@ -14,6 +14,7 @@ import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.task import Future
 from rclpy.signals import SignalHandlerOptions
 
 from orbit_gnc.ros.params import StartupParameterError
@@ -113,8 +114,9 @@ def _spin(node, executor, slice_s: float, stop: StopRequest) -> None:
         profiler = cProfile.Profile()
         profiler.enable()
     try:
-        while not stop and not (done is not None and done.done()):
-            executor.spin_once(timeout_sec=slice_s)
+        future = done if done is not None else Future()
+        while not stop and not future.done():
+            executor.spin_until_future_complete(future, timeout_sec=slice_s)
             if on_slice is not None:
                 on_slice()
     finally:

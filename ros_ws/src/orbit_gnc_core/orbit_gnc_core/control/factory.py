@@ -31,7 +31,7 @@ def prediction_model(sc: dict, method: str | None = None):
     """The controller's discrete CW model at the scenario's sample time and reference radius."""
     e = earth_constants(sc.get('constants'))
     ctrl = sc['controller']
-    method = method or ctrl.get('mpc', {}).get('discretisation', 'zoh')
+    method = method or ctrl['mpc']['discretisation']
     return discretise_cw(mean_motion(e.mu_m3_s2, reference_radius_m(sc)),
                          sc['simulation']['control_dt_s'], sc['spacecraft']['mass_kg'], method)
 
@@ -39,7 +39,7 @@ def prediction_model(sc: dict, method: str | None = None):
 def make_position_controller(sc: dict, kind: str | None = None):
     """Controller for ``kind`` in CONTROLLER_KINDS (default: the scenario's ``controller.kind``)."""
     ctrl = sc['controller']
-    kind = require_choice('controller.kind', kind or ctrl.get('kind', 'mpc'), set(CONTROLLER_KINDS))
+    kind = require_choice('controller.kind', kind or ctrl['kind'], set(CONTROLLER_KINDS))
     u_max = sc['thrusters']['max_force_N']
     mpc_cfg = ctrl.get('mpc', {})
     if kind == 'none':
@@ -52,7 +52,7 @@ def make_position_controller(sc: dict, kind: str | None = None):
         return make_fuel_mpc(sc, model)
     if kind in ('lqr', 'lqr_saturated'):
         return LqrController(model, mpc_cfg['q'], mpc_cfg['r'], u_max, saturate=(kind == 'lqr_saturated'),
-                             feedforward=ctrl.get('lqr', {}).get('feedforward', False))
+                             feedforward=ctrl['lqr']['feedforward'])
     # Every setting from the scenario: its defaults live in config/leo.yaml only (the schema
     # requires them for controller.kind mpc).
     return MpcController(model, mpc_cfg['np'], mpc_cfg['nc'], mpc_cfg['q'], mpc_cfg['r'], u_max,

@@ -27,6 +27,8 @@ Two options, both off in the paper's form (``terminal: none``, ``soft: fallback`
 """
 from __future__ import annotations
 
+import copy
+import functools
 import time
 
 import numpy as np
@@ -43,7 +45,6 @@ from .terminal import POSITION_OUTPUT, choose_gain_scale, dual_mode_prediction
 
 M_PER_KM = 1000.0
 ACCEPTED = {'solved', 'solved inaccurate'}
-DEFAULT_OSQP = {'eps_abs': 1e-6, 'eps_rel': 1e-6, 'max_iter': 10000, 'polishing': True}
 TERMINALS = ('none', 'riccati')     # the paper's form | terminal LQR and cost (stable)
 SOFT_MODES = ('fallback', 'l1')     # hard QP, then the soft fallback QP | the exact-penalty QP
 L1_SLACK_TOL = 10.0                 # an L1 slack above 10 eps_abs [km] is a planned violation
@@ -51,6 +52,21 @@ L1_SLACK_TOL = 10.0                 # an L1 slack above 10 eps_abs [km] is a pla
 # many times the thrust limit (far from the reference: the thrust box decides, and OSQP
 # converges in the plain coordinates, not in the whitened ones; measured, bench below).
 WHITE_MAX_W = 3.0
+
+
+@functools.lru_cache(maxsize=1)
+def _leo_mpc_section() -> dict:
+    from ..scenario import load_scenario
+    return load_scenario('leo')['controller']['mpc']
+
+
+def mpc_defaults() -> dict:
+    """The MPC settings as ``config/leo.yaml`` defines them: the one place their defaults live.
+
+    :class:`MpcController` fills every optional argument left ``None`` from here, so a
+    controller built in code and one built from a scenario start from the same values.
+    """
+    return copy.deepcopy(_leo_mpc_section())
 
 
 class _Coords:
@@ -86,7 +102,11 @@ class MpcController:
         relative to the output weight of one step (dimensionless). Must stay
         small: a violation priced above tracking makes the fallback chase an
         infeasible bound (y >= 0 early in the manoeuvre) and diverge.
-    osqp_settings : OSQP settings (eps_abs, eps_rel, max_iter, polish, ...)
+    osqp_settings : OSQP settings (eps_abs, eps_rel, max_iter, polishing, ...), over
+        config/leo.yaml's ``controller.mpc.osqp``
+
+    Every option after ``output_max_m`` left ``None`` takes its value in config/leo.yaml
+    (:func:`mpc_defaults`), the one place the MPC's defaults are defined.
     terminal : 'none' (the paper's form: inputs held after Nc, no terminal term) or
         'riccati' (terminal LQR after Nc and its cost to go: stable for every horizon)
     soft : 'fallback' (hard QP, then the soft QP when it is infeasible) or 'l1'
@@ -108,9 +128,18 @@ class MpcController:
     """
 
     def __init__(self, model: DiscreteCW, n_pred, n_ctrl, q, r, max_force_N,
-                 output_min_m=None, output_max_m=None, feedforward=True,
-                 soft_penalty=0.05, osqp_settings=None, terminal='none', soft='fallback',
-                 terminal_region_m=1000.0, l1_penalty=3.0):
+                 output_min_m=None, output_max_m=None, feedforward=None,
+                 soft_penalty=None, osqp_settings=None, terminal=None, soft=None,
+                 terminal_region_m=None, l1_penalty=None):
+        defaults = mpc_defaults()
+        osqp_settings = {**defaults['osqp'], **(osqp_settings or {})}
+        given = {'feedforward': feedforward, 'soft_penalty': soft_penalty, 'osqp': osqp_settings,
+                 'terminal': terminal, 'soft': soft, 'terminal_region_m': terminal_region_m,
+                 'l1_penalty': l1_penalty}
+        opt = {**defaults, **{k: v for k, v in given.items() if v is not None}}
+        feedforward, soft_penalty, osqp_settings = opt['feedforward'], opt['soft_penalty'], opt['osqp']
+        terminal, soft, terminal_region_m, l1_penalty = (
+            opt['terminal'], opt['soft'], opt['terminal_region_m'], opt['l1_penalty'])
         self.n_pred = require_int_range('controller.mpc.np', n_pred, 1, 2000)
         self.n_ctrl = require_int_range('controller.mpc.nc', n_ctrl, 1, 2000)
         if self.n_ctrl > self.n_pred:
@@ -127,7 +156,7 @@ class MpcController:
         self.terminal_region_m = require_positive('controller.mpc.terminal_region_m', terminal_region_m)
         self.l1_penalty = require_positive('controller.mpc.l1_penalty', l1_penalty)
         self.terminal_controller = None   # the stable form's TerminalController
-        self.settings = {**DEFAULT_OSQP, **(osqp_settings or {}), 'verbose': False}
+        self.settings = {**osqp_settings, 'verbose': False}
         self._build(require_weight_matrix('controller.mpc.q', q, 3, positive=False),
                     require_weight_matrix('controller.mpc.r', r, 3, positive=True))
         self._plan = None
