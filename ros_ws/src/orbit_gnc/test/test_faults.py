@@ -70,9 +70,11 @@ def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
     assert summary['lost_nodes'] == 'orbit_mpc_node'
     r = load_result(run_dir / 'result.json')
     if respawn:
-        # The new controller may answer before the plant's command timeout: then no step coasts.
+        # Simulated time holds while the respawn is awaited (respawn_wait_s), however long the
+        # restart takes on a loaded machine: only the steps before the plant saw the node
+        # leave (lost_wait_s each, a few seconds' worth) may coast.
         assert 'orbit_mpc_node respawned' in err and summary['respawns'] >= 1
-        assert summary['coast_steps'] < 10000
+        assert summary['coast_steps'] < 200
         last = np.asarray(r['u_hill_N'])[-100:]
         assert np.any(last != 0.0), 'no thrust after the respawn'
     else:

@@ -19,6 +19,27 @@ def test_gate_collects_rejects_and_times_out():
     assert 'attitude' not in g.lost and g.recoveries == 1
 
 
+def test_gate_coasts_on_a_gone_controller_at_once_unless_a_respawn_is_awaited():
+    g = LockstepGate(['position'], timeout_s=5.0, lost_wait_s=0.2, resend_period_s=0.5)
+    g.begin(100, now_s=0.0)
+    g.mark_absent(gone=['position'], refused=[], now_s=0.0)
+    assert g.expire(0.0) == ['position'] and not g.holding(0.0)      # no respawn: coast now
+
+    g = LockstepGate(['position'], timeout_s=5.0, lost_wait_s=0.2, resend_period_s=0.5,
+                     respawn_wait_s=30.0)
+    g.begin(100, now_s=10.0)
+    g.mark_absent(gone=['position'], refused=[], now_s=10.0)
+    assert g.holding(39.0) and g.expire(39.0) == []                  # time stands still
+    g.mark_absent(gone=['position'], refused=[], now_s=20.0)         # still gone: since 10 s
+    assert g.expire(40.0) == ['position'] and not g.holding(40.0)    # given up after 30 s
+    g.begin(200, now_s=41.0)
+    g.mark_absent(gone=[], refused=['position'], now_s=41.0)         # an intruder: no hold
+    assert not g.holding(41.0) and g.expire(41.0) == ['position']
+    g.begin(300, now_s=42.0)
+    g.mark_absent(gone=[], refused=[], now_s=42.0)                   # back in the graph
+    assert g.offer('position', 300, 'u') == 'accepted' and g.complete() and g.recoveries == 1
+
+
 def test_domain_leases_are_exclusive_and_user_settings_win():
     a, b = pick_free_domain_id(), pick_free_domain_id()
     try:

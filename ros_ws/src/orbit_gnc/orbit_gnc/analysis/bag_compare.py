@@ -1,4 +1,4 @@
-"""Side-by-side metrics table of two bags (e.g. MPC against LQR)."""
+"""Side-by-side metrics table of two bags (e.g. MPC against LQR; LEO or GEO metric sets)."""
 from __future__ import annotations
 
 LABELS = {
@@ -9,6 +9,18 @@ LABELS = {
     'thrust_violation_N': 'thrust violation [N]',
     'keep_delta_v_m_s_per_orbit': 'keep delta-v [m/s/orbit]',
     'final_position_error_m': 'final |r| [m]',
+    # GEO (orbit_gnc_core.geo.layout.METRIC_NAMES)
+    'approach_time_s': 'approach time [s]',
+    'max_out_of_plane_m': 'max out of plane [m]',
+    'attitude_settle_time_s': 'attitude settle time [s]',
+    'peak_torque_Nm': 'peak torque [N m]',
+    'torque_impulse_Nms': 'torque impulse [N m s]',
+    'force_variation_N': 'force variation [N]',
+    'torque_variation_Nm': 'torque variation [N m]',
+    'final_range_m': 'final range [m]',
+    'final_attitude_error_deg': 'final attitude error [deg]',
+    'euler_singular_steps': 'Euler-singular steps',
+    'diverged': 'diverged',
     'samples': 'samples',
 }
 
@@ -26,9 +38,11 @@ def compare_table(name_a: str, a: dict, name_b: str, b: dict) -> str:
     rows = [('metric', name_a, name_b, 'B - A'),
             ('scenario', str(a.get('scenario', '')), str(b.get('scenario', '')), '')]
     for key, label in LABELS.items():
+        if key not in a and key not in b:   # the other mission's metric
+            continue
         va, vb = a.get(key), b.get(key)
         diff = (vb - va) if isinstance(va, (int, float)) and isinstance(vb, (int, float)) \
-            else None
+            and not isinstance(va, bool) and not isinstance(vb, bool) else None
         rows.append((label, _fmt(va), _fmt(vb), _fmt(diff) if diff is not None else ''))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     lines = ['  '.join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

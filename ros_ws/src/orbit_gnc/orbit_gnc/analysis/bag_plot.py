@@ -1,11 +1,38 @@
-"""Paper-style figures of a recorded LEO run (position error and forces), per spacecraft.
+"""Figures of a recorded run, per spacecraft, by mission, in the shared style.
 
-Figures (PNG and PDF): ``position_error.{png,pdf}`` (dx, dy, dz [m] in the
-Hill frame vs time [h]), ``position_norm`` (|r| [m], log scale) and
-``thrust.{png,pdf}`` (Fx, Fy, Fz [N] with the scenario's limit if known).
-A single-spacecraft bag gets them in the output folder; a bag of several
-spacecraft (``/<ns>/orbit/...`` topics) gets one subfolder per spacecraft,
-named by its namespace (``chaser`` for the plain topics).
+Every figure is drawn with :mod:`orbit_gnc_core.figstyle` (``apply_style``, the
+controller's colour ``color_for``, ``time_axis``, ``LIMIT_STYLE`` for limits and
+bounds, ``BAND_STYLE`` for settle/approach regions) and written as PNG
+(``save_figure``) and PDF. Limits, radii and masses come from the spacecraft's
+member of the stored scenario (or ``--scenario``); without one the figures are
+drawn without them (and the cumulative delta-v, which needs the mass, is left out).
+
+LEO spacecraft (``mission: leo``), Hill axes (``HILL_AXES``):
+
+- ``position_error``: dx, dy, dz [m] vs time, the +-10 m settle band
+  (``orbit_gnc_core.metrics.SETTLE_RADIUS_M``) and the MPC's output bounds
+  (``controller.<kind>.output_min_m`` / ``output_max_m``, eq 17) where the scenario has them;
+- ``position_norm``: |dr| [m] on a log scale, the 10 m settle band;
+- ``thrust``: commanded Fx, Fy, Fz [N], the per-axis thrust limit as lines;
+- ``delta_v``: cumulative delta-v [m/s] of the force applied (commands saturated by
+  ``orbit_gnc_core.saturation``; sum over axes of |F_i|/m dt, as the LEO metric).
+
+GEO spacecraft (``mission: geo``), target LVLH axes (x radial, y along-track, z
+orbit normal) and body axes (``BODY_AXES``):
+
+- ``range``: |rho| [m] on a log scale with the approach radius;
+- ``relative_position``: rho per LVLH axis [m];
+- ``attitude``: the attitude error alpha [deg] (principal angle of the body w.r.t.
+  the chaser's orbital frame R, the kernel's ``C_ALPHA`` that the metrics read) on a
+  log scale with the settle angle, and the body rate omega_BI per body axis [deg/s];
+- ``torque``: commanded torque per body axis [N m] with the limits;
+- ``thrust``: commanded force per LVLH axis [N] with the limits;
+- ``delta_v``: cumulative delta-v [m/s], integral of |F|/m dt of the applied force
+  (as ``orbit_gnc_core.geo.metrics``).
+
+A single-spacecraft bag gets the files in the output folder; a bag of several
+spacecraft (``/<ns>/orbit/...`` topics) gets one subfolder per spacecraft, named by
+its namespace (``chaser`` for the plain topics).
 """
 from __future__ import annotations
 
@@ -14,81 +41,334 @@ from pathlib import Path
 
 import numpy as np
 
-from orbit_gnc.analysis.series import LeoSeries, extract_all_series, label
+from orbit_gnc.analysis.series import GeoSeries, LeoSeries, bag_missions, extract_series, label
 from orbit_gnc.bag.io.bag_reader import Bag
 from orbit_gnc.bag.io.errors import BagError
 
-AXES = ('x (radial)', 'y (along-track)', 'z (normal)')
+LVLH_AXES = ('x (radial)', 'y (along-track)', 'z (orbit normal)')   # target LVLH (geo.orbit.lvlh_dcm)
+LEO_FIGURES = ('position_error', 'position_norm', 'thrust', 'delta_v')
+GEO_FIGURES = ('range', 'relative_position', 'attitude', 'torque', 'thrust', 'delta_v')
 
 
-def _style(plt) -> None:
-    plt.rcParams.update({'font.family': 'serif', 'font.size': 9, 'axes.grid': True,
-                         'grid.alpha': 0.3, 'figure.dpi': 150, 'savefig.bbox': 'tight'})
+def _pyplot():
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from orbit_gnc_core.figstyle import apply_style
+    apply_style(plt)
+    return plt
 
 
-def plot_bag(bag: Bag, out_dir: str | Path, thrust_max_N=None) -> list[Path]:
-    """Draw the figures into ``out_dir``; return the written paths.
+def scenario_members(bag: Bag, scenario: str | None = None) -> dict[str, dict]:
+    """Spacecraft name -> member scenario of ``bag`` (``{}`` where the bag stores none)."""
+    from orbit_gnc.analysis.bag_metrics import member_scenarios
+    from orbit_gnc.bag.io.bag_scenario import scenario_of
+    try:
+        return member_scenarios(bag, scenario_of(bag, scenario))
+    except BagError:
+        if scenario:
+            raise        # a scenario asked for by name must load
+        return {}
+
+
+def plot_bag(bag: Bag, out_dir: str | Path, thrust_max_N=None, *, scenario: str | None = None,
+             members: Mapping[str, dict] | None = None) -> list[Path]:
+    """Draw the figures into ``out_dir``; return the written paths (PNG and PDF of each).
 
     Parameters
     ----------
     thrust_max_N : float, (3,) array_like or mapping, optional
-        Thrust limit [N] drawn on the thrust figure: one for every spacecraft,
-        or spacecraft name -> limit.
+        Thrust limit [N] drawn on the thrust figure instead of the scenario's: one for
+        every spacecraft, or spacecraft name -> limit.
+    scenario : str, optional
+        Scenario name or path when the bag stores none (``bag plot --scenario``).
+    members : mapping, optional
+        Spacecraft name -> member scenario (default: from the bag, :func:`scenario_members`).
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    _style(plt)
-    series = extract_all_series(bag)
+    plt = _pyplot()
+    members = dict(scenario_members(bag, scenario) if members is None else members)
+    missions = bag_missions(bag, members)
+    series = extract_series(bag, missions)
     out = Path(out_dir)
     written: list[Path] = []
-    for name, s in series.items():
+    for index, (name, s) in enumerate(series.items()):
         limit = thrust_max_N.get(name) if isinstance(thrust_max_N, Mapping) else thrust_max_N
+        info = figure_info(members.get(name), s.mission, limit)
         folder = out if len(series) == 1 else out / label(name)
-        written += _plot_series(plt, s, folder, limit)
+        figs = (geo_figures if s.mission == 'geo' else leo_figures)(plt, s, info, index)
+        written += _save_all(figs, folder)
     if not written:  # pragma: no cover
         raise BagError('no figure written')
     return written
 
 
-def _plot_series(plt, s: LeoSeries, out: Path, thrust_max_N) -> list[Path]:
-    out.mkdir(parents=True, exist_ok=True)
-    t_h = (s.state_t_s - s.state_t_s[0]) / 3600.0
-    tu_h = (s.t_s - s.state_t_s[0]) / 3600.0
-    written: list[Path] = []
+def _save_all(figs: dict, folder: Path) -> list[Path]:
+    from orbit_gnc_core.figstyle import save_figure
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fig in figs.items():
+        pdf = folder / f'{name}.pdf'
+        fig.savefig(pdf)
+        paths += [save_figure(fig, folder / f'{name}.png'), pdf]   # save_figure closes it
+    return paths
 
-    def save(fig, name):
-        for ext in ('png', 'pdf'):
-            path = out / f'{name}.{ext}'
-            fig.savefig(path)
-            written.append(path)
-        plt.close(fig)
 
-    fig, axs = plt.subplots(3, 1, figsize=(6.0, 5.0), sharex=True)
+# ------------------------------------------------------------------------------ scenario facts
+def figure_info(sc: dict | None, mission: str, thrust_max_N=None) -> dict:
+    """What the figures read from a (member) scenario; None where it has no value."""
+    info = {'mission': mission, 'mass_kg': None, 'thrust_max_N': None, 'torque_max_N_m': None,
+            'dt_s': None, 'controller': '', 'output_min_m': None, 'output_max_m': None,
+            'approach_radius_m': None, 'settle_angle_deg': None, 'params': None}
+    sc = sc or {}
+    if mission == 'geo':
+        info['controller'] = 'pd'    # the GEO approach flies the PD laws (eq 26-29)
+        if 'chaser' in sc and 'limits' in sc:
+            from orbit_gnc.analysis.bag_metrics import geo_limits, geo_params
+            f_max, t_max = geo_limits(sc)
+            sim = sc.get('simulation', {})
+            info.update(mass_kg=float(sc['chaser']['mass_kg']), thrust_max_N=f_max,
+                        torque_max_N_m=t_max, dt_s=sim.get('dt_s'),
+                        approach_radius_m=sim.get('approach_radius_m'),
+                        settle_angle_deg=sim.get('settle_angle_deg'), params=geo_params(sc))
+    elif 'thrusters' in sc:
+        ctl = sc.get('controller', {}) or {}
+        kind = str(ctl.get('kind', ''))
+        info.update(mass_kg=sc.get('spacecraft', {}).get('mass_kg'),
+                    thrust_max_N=sc['thrusters'].get('max_force_N'),
+                    dt_s=sc.get('simulation', {}).get('control_dt_s'), controller=kind)
+        if kind.startswith('mpc'):
+            section = ctl.get(kind) if isinstance(ctl.get(kind), dict) else ctl.get('mpc', {})
+            info.update(output_min_m=(section or {}).get('output_min_m'),
+                        output_max_m=(section or {}).get('output_max_m'))
+    if thrust_max_N is not None:
+        info['thrust_max_N'] = thrust_max_N
+    return info
+
+
+def _limits3(limit) -> np.ndarray | None:
+    """Per-axis limit (3,) or None (none given, or unlimited on every axis)."""
+    if limit is None:
+        return None
+    vals = np.broadcast_to(np.asarray(limit, dtype=float), (3,))
+    return None if not np.isfinite(vals).any() else vals
+
+
+def _time(t_s, t0: float):
+    """(times in the readable unit, axis label) from the shared ``time_axis``."""
+    from orbit_gnc_core.figstyle import time_axis
+    t = np.asarray(t_s, dtype=float) - t0
+    scale, unit = time_axis(float(t[-1]) if len(t) else 0.0)
+    return t / scale, f'time [{unit}]', scale
+
+
+def _held_intervals(t_s: np.ndarray, dt_last_s) -> np.ndarray:
+    """Step lengths [s] of commands held from each t_k (the last one: ``dt_last_s``)."""
+    if len(t_s) < 2:
+        return np.full(len(t_s), float(dt_last_s or 0.0))
+    dt = np.diff(t_s)
+    return np.append(dt, float(dt_last_s) if dt_last_s else dt[-1])
+
+
+def _limit_lines(ax, value, text: str | None = None) -> None:
+    from orbit_gnc_core.figstyle import LIMIT_STYLE
+    if value is not None and np.isfinite(value):
+        for sign in (1, -1):
+            ax.axhline(sign * value, **LIMIT_STYLE, label=text if sign == 1 else None)
+
+
+def _unlimited(limit, info: dict) -> str:
+    """Title suffix when no limit line is drawn."""
+    if limit is not None:
+        return ''
+    return ' (no limit in the scenario)' if info['mass_kg'] else ' (no scenario: no limit known)'
+
+
+def _axes3(plt, title: str):
+    fig, axs = plt.subplots(3, 1, figsize=(6.4, 5.6), sharex=True, layout='constrained')
+    fig.suptitle(title)
+    return fig, axs
+
+
+# ------------------------------------------------------------------------------ LEO
+def leo_figures(plt, s: LeoSeries, info: dict, index: int = 0) -> dict:
+    """Figure name -> matplotlib figure of one LEO spacecraft (see the module docstring)."""
+    from orbit_gnc_core.figstyle import BAND_STYLE, HILL_AXES, LIMIT_STYLE, color_for
+    from orbit_gnc_core.metrics import SETTLE_RADIUS_M
+    colour = color_for(info['controller'], index)
+    t0 = float(s.state_t_s[0])
+    t, tlabel, scale = _time(s.state_t_s, t0)
+    tu = (np.asarray(s.t_s, float) - t0) / scale
+    figs = {}
+    band = SETTLE_RADIUS_M
+
+    fig, axs = _axes3(plt, 'position error, Hill frame')
+    lo, hi = info['output_min_m'], info['output_max_m']
     for i, ax in enumerate(axs):
-        ax.plot(t_h, s.state_x[:, i], lw=1.0)
+        ax.plot(t, s.state_x[:, i], color=colour)
+        ylim = ax.get_ylim()
+        ax.axhspan(-band, band, **BAND_STYLE, label=f'±{band:g} m settle band')
+        for j, bounds in enumerate((lo, hi)):
+            if bounds is not None and i < len(bounds) and bounds[i] is not None:
+                ax.axhline(float(bounds[i]), **LIMIT_STYLE,
+                           label='MPC output bound (eq 17)' if j == 0 or lo is None else None)
+        ax.set_ylim(min(ylim[0], -2 * band), max(ylim[1], 2 * band))   # bounds far off stay off
         ax.set_ylabel(f'$\\Delta {"xyz"[i]}$ [m]')
-        ax.set_title(f'position error, {AXES[i]}', fontsize=8, loc='left')
-    axs[-1].set_xlabel('time [h]')
-    save(fig, 'position_error')
+        ax.set_title(HILL_AXES[i], loc='left')
+    axs[0].legend(loc='upper right')
+    axs[-1].set_xlabel(tlabel)
+    figs['position_error'] = fig
 
-    fig, ax = plt.subplots(figsize=(6.0, 2.5))
+    fig, ax = plt.subplots(figsize=(6.4, 3.0))
     norm = np.linalg.norm(s.state_x[:, :3], axis=1)
-    ax.semilogy(t_h, np.maximum(norm, 1e-6), lw=1.0)
-    ax.set_xlabel('time [h]')
+    ax.semilogy(t, np.maximum(norm, 1e-6), color=colour, label='$|\\Delta r|$')
+    ax.axhspan(max(1e-6, float(np.min(norm)) / 2), band, **BAND_STYLE,
+               label=f'settled: below {band:g} m')
+    ax.set_xlabel(tlabel)
     ax.set_ylabel('$|\\Delta r|$ [m]')
-    save(fig, 'position_norm')
+    ax.set_title('distance to the reference, Hill frame', loc='left')
+    ax.legend(loc='upper right')
+    figs['position_norm'] = fig
 
-    fig, axs = plt.subplots(3, 1, figsize=(6.0, 5.0), sharex=True)
-    limit = None if thrust_max_N is None else np.broadcast_to(np.asarray(thrust_max_N, float),
-                                                              (3,))
+    limit = _limits3(info['thrust_max_N'])
+    fig, axs = _axes3(plt, 'commanded thrust, Hill frame' + _unlimited(limit, info))
     for i, ax in enumerate(axs):
-        ax.step(tu_h, s.u_hill_N[:, i], where='post', lw=1.0)
-        if limit is not None:
-            for sign in (1, -1):
-                ax.axhline(sign * limit[i], color='k', ls='--', lw=0.6)
+        ax.step(tu, s.u_hill_N[:, i], where='post', color=colour)
+        _limit_lines(ax, None if limit is None else limit[i], 'thrust limit')
         ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
-        ax.set_title(f'commanded thrust, {AXES[i]}', fontsize=8, loc='left')
-    axs[-1].set_xlabel('time [h]')
-    save(fig, 'thrust')
-    return written
+        ax.set_title(HILL_AXES[i], loc='left')
+    if limit is not None:
+        axs[0].legend(loc='upper right')
+    axs[-1].set_xlabel(tlabel)
+    figs['thrust'] = fig
+
+    if info['mass_kg']:
+        from orbit_gnc_core.saturation import saturate_thrust
+        t_s, u = np.asarray(s.t_s, float), np.asarray(s.u_hill_N, float)
+        if len(t_s) > 1 and s.state_t_s[-1] == t_s[-1]:
+            t_s, u = t_s[:-1], u[:-1]     # the final state's answer is never applied (as the metrics)
+        if len(t_s):
+            if info['thrust_max_N'] is not None:
+                u = saturate_thrust(u, info['thrust_max_N'])
+            dt = _held_intervals(t_s, info['dt_s'])
+            dv = np.append(0.0, np.cumsum(np.sum(np.abs(u), axis=1) * dt)) / float(info['mass_kg'])
+            figs['delta_v'] = _delta_v_figure(
+                plt, (np.append(t_s, t_s[-1] + dt[-1]) - t0) / scale, dv, tlabel, colour,
+                'sum over Hill axes of $|F_i|/m$, force applied')
+    return figs
+
+
+def _delta_v_figure(plt, t, dv, tlabel: str, colour: str, how: str):
+    fig, ax = plt.subplots(figsize=(6.4, 3.0))
+    ax.plot(t, dv, color=colour, label=f'total {dv[-1]:.4g} m/s')
+    ax.set_xlabel(tlabel)
+    ax.set_ylabel('$\\Delta v$ [m/s]')
+    ax.set_title(f'cumulative $\\Delta v$ ({how})', loc='left')
+    ax.legend(loc='lower right')
+    return fig
+
+
+# ------------------------------------------------------------------------------ GEO
+def geo_attitude_error_rad(s: GeoSeries, params=None) -> np.ndarray:
+    """(N+1,) attitude error alpha [rad]: the principal angle of the body w.r.t. the chaser's
+    orbital frame R, as the GEO metrics read it (the kernel's torque law, ``C_ALPHA``).
+
+    ``params``: the kernel parameter row (:func:`orbit_gnc.analysis.bag_metrics.geo_params`);
+    alpha reads none of it but the mass, so a unit-mass row stands in without a scenario.
+    """
+    from orbit_gnc.analysis.bag_metrics import geo_states
+    from orbit_gnc_core.geo import kernel as K
+    from orbit_gnc_core.geo import layout as L
+    p = np.zeros(L.P_COLS) if params is None else np.asarray(params, float)
+    if params is None:
+        p[L.P_MASS] = 1.0
+    zero = np.zeros(3)
+    out = np.full(len(s.t_s), np.nan)
+    for k, y in enumerate(geo_states(s)):
+        if np.all(np.isfinite(y)):
+            out[k] = K.torque_law_one(y, p, zero)[0][L.C_ALPHA]
+    return out
+
+
+def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
+    """Figure name -> matplotlib figure of one GEO spacecraft (see the module docstring)."""
+    from orbit_gnc_core.figstyle import BAND_STYLE, BODY_AXES, color_for
+    colour = color_for(info['controller'], index)
+    t0 = float(s.t_s[0])
+    t, tlabel, scale = _time(s.t_s, t0)
+    figs = {}
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.0))
+    rng = s.range_m
+    ax.semilogy(t, np.maximum(rng, 1e-6), color=colour, label=r'$|\rho|$')
+    radius = info['approach_radius_m']
+    if radius:
+        ax.axhspan(max(1e-6, float(np.nanmin(rng)) / 2), float(radius), **BAND_STYLE,
+                   label=f'approached: below {float(radius):g} m')
+    ax.set_xlabel(tlabel)
+    ax.set_ylabel(r'$|\rho|$ [m]')
+    ax.set_title('range to the target', loc='left')
+    ax.legend(loc='upper right')
+    figs['range'] = fig
+
+    fig, axs = _axes3(plt, 'relative position, target LVLH frame')
+    for i, ax in enumerate(axs):
+        ax.plot(t, s.rho_m[:, i], color=colour)
+        ax.set_ylabel(f'$\\rho_{"xyz"[i]}$ [m]')
+        ax.set_title(f'{LVLH_AXES[i]}, LVLH', loc='left')
+    axs[-1].set_xlabel(tlabel)
+    figs['relative_position'] = fig
+
+    fig, (ax_a, ax_w) = plt.subplots(2, 1, figsize=(6.4, 5.0), sharex=True, layout='constrained')
+    fig.suptitle('attitude')
+    alpha = np.degrees(geo_attitude_error_rad(s, info['params']))
+    ax_a.semilogy(t, np.maximum(alpha, 1e-9), color=colour, label=r'$\alpha$')
+    settle = info['settle_angle_deg']
+    if settle:
+        ax_a.axhspan(max(1e-9, float(np.nanmin(alpha)) / 2), float(settle), **BAND_STYLE,
+                     label=f'settled: below {float(settle):g} deg')
+    ax_a.set_ylabel(r'$\alpha$ [deg]')
+    ax_a.set_title('attitude error: principal angle of body w.r.t. orbital frame R', loc='left')
+    ax_a.legend(loc='upper right')
+    for i in range(3):
+        ax_w.plot(t, np.degrees(s.omega_body_rad_s[:, i]), color=f'C{i}', label=BODY_AXES[i])
+    ax_w.set_ylabel(r'$\omega_{BI}$ [deg/s]')
+    ax_w.set_title('body rate, body axes', loc='left')
+    ax_w.legend(loc='upper right')
+    ax_w.set_xlabel(tlabel)
+    figs['attitude'] = fig
+
+    limit = _limits3(info['torque_max_N_m'])
+    fig, axs = _axes3(plt, 'commanded torque, body axes' + _unlimited(limit, info))
+    for i, ax in enumerate(axs):
+        ax.step(t, s.torque_Nm[:, i], where='post', color=colour)
+        _limit_lines(ax, None if limit is None else limit[i], 'torque limit')
+        ax.set_ylabel(f'$T_{"xyz"[i]}$ [N m]')
+        ax.set_title(BODY_AXES[i], loc='left')
+    if limit is not None:
+        axs[0].legend(loc='upper right')
+    axs[-1].set_xlabel(tlabel)
+    figs['torque'] = fig
+
+    limit = _limits3(info['thrust_max_N'])
+    fig, axs = _axes3(plt, 'commanded force, target LVLH frame' + _unlimited(limit, info))
+    for i, ax in enumerate(axs):
+        ax.step(t, s.force_N[:, i], where='post', color=colour)
+        _limit_lines(ax, None if limit is None else limit[i], 'thrust limit')
+        ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
+        ax.set_title(f'{LVLH_AXES[i]}, LVLH', loc='left')
+    if limit is not None:
+        axs[0].legend(loc='upper right')
+    axs[-1].set_xlabel(tlabel)
+    figs['thrust'] = fig
+
+    if info['mass_kg'] and len(s.t_s) > 1:
+        t_s = np.asarray(s.t_s, float)
+        f = np.nan_to_num(s.force_N[:-1])              # the final state's answer is never applied
+        lim = info['thrust_max_N']
+        if lim is not None:
+            f = np.clip(f, -lim, lim)                   # as the plant applies it (GeoPlant.step)
+        dt = np.diff(t_s)
+        dv = np.append(0.0, np.cumsum(np.linalg.norm(f, axis=1) * dt)) / float(info['mass_kg'])
+        figs['delta_v'] = _delta_v_figure(plt, t, dv, tlabel, colour, r'$\int |F|/m\,dt$, force applied')
+    return figs

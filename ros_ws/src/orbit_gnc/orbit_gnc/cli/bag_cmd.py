@@ -101,17 +101,10 @@ def _metrics(args) -> int:
 
 
 def _plot(args) -> int:
-    from orbit_gnc.analysis.bag_metrics import member_scenarios
+    """Figures by mission (LEO or GEO, from the bag's scenario or ``--scenario``); limits,
+    radii and mass from the scenario where it has them."""
     from orbit_gnc.analysis.bag_plot import plot_bag
-    from orbit_gnc.bag.io.bag_scenario import scenario_of
-    from orbit_gnc.bag.io.errors import BagError
-    bag = _open(args.bag)
-    try:
-        members = member_scenarios(bag, scenario_of(bag, args.scenario))
-        limits = {name: sc['thrusters']['max_force_N'] for name, sc in members.items()}
-    except (BagError, KeyError):
-        limits = None
-    for path in plot_bag(bag, args.out, limits):
+    for path in plot_bag(_open(args.bag), args.out, scenario=args.scenario):
         print(path)
     return 0
 
@@ -231,13 +224,17 @@ def register(subparsers) -> None:
              'exit 0 complete, 3 gaps, 1 corrupt, 2 bad argument')
     sp.add_argument('bag', help='bag folder or .mcap file')
 
-    sp = add('metrics', _metrics, 'LEO metrics (as experiment leo) from the recorded topics, '
-             'per spacecraft (/orbit/... or /NS/orbit/...)')
+    sp = add('metrics', _metrics, 'the mission\'s metrics from the recorded topics, per '
+             'spacecraft (/orbit/... or /NS/orbit/...): LEO as experiment leo, GEO as the '
+             'launch geo_approach summary')
     sp.add_argument('bag')
     sp.add_argument('--json', action='store_true')
     sp.add_argument('--scenario', help='scenario name/path if the bag does not store one')
 
-    sp = add('plot', _plot, 'paper-style figures: position error, thrust')
+    sp = add('plot', _plot, 'figures in the shared style, by mission: LEO position error '
+             'with the 10 m band, |dr|, thrust with limits, cumulative delta-v; GEO range with the '
+             'approach radius, relative position, attitude error and body rate, torque and force '
+             'with limits, cumulative delta-v (PNG and PDF)')
     sp.add_argument('bag')
     sp.add_argument('--out', required=True, help='output folder')
     sp.add_argument('--scenario')

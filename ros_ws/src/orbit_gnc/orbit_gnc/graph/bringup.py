@@ -22,6 +22,9 @@ POSITION = 'orbit_mpc_node'
 ATTITUDE = 'attitude_pd_node'
 RECORDER = 'mcap_recorder_node'
 FOXGLOVE = 'foxglove_bridge_node'   # --foxglove: a viewer, never waited for
+# --respawn in lockstep: how long the plant holds simulated time for a dead controller to come
+# back [wall s] (a restart takes a few seconds: imports, JIT, discovery; more on a loaded machine).
+RESPAWN_WAIT_S = 60.0
 
 
 @dataclass
@@ -127,6 +130,8 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
              'result_path': str(result_path), 'record_node': RECORDER if opts.bag else ''}
     if opts.rate is not None:
         plant['rate_factor'] = float(opts.rate)
+    elif opts.respawn:
+        plant['respawn_wait_s'] = RESPAWN_WAIT_S
     plant.update(opts.plant_params)
     cmds.append((PLANT, [executable(PLANT)] + _ros_args(plant)))
     return cmds

@@ -181,8 +181,9 @@ class OrbitSimNode(Node):
             self.authority.refresh_all()
             # Not waited for: a controller whose node is gone, or whose topic carries an
             # intruder (its commands are refused anyway).
-            self.gate.absent = {c for c in self.controllers if self.source_of[c] in self.watch.lost
-                                or not self.authority.trusted[c]}
+            self.gate.mark_absent(
+                gone=[c for c in self.controllers if self.source_of[c] in self.watch.lost],
+                refused=[c for c in self.controllers if not self.authority.trusted[c]], now_s=now)
         if self.watch.lost and not self.warn_lost_logged:
             self.get_logger().warn(f'node lost: {sorted(node_path(*n) for n in self.watch.lost)}')
         self.warn_lost_logged = bool(self.watch.lost)

@@ -9,9 +9,15 @@ message can be lost while DDS endpoints finish matching), and after
 actuator, reports it, and waits only ``lost_wait_s`` per step for it until it
 answers again (a restarted controller resumes control on its first answer).
 A controller whose node has left the graph (``absent``, from the plant's node
-watch) is not waited for at all: the plant coasts on it at full speed.
+watch) is not waited for at all: the plant coasts on it at full speed, unless a
+respawn is expected (``respawn_wait_s`` > 0, set by ``orbit-gnc launch --respawn``):
+then simulated time holds for up to that long until the node is back, so a
+restarted controller takes over at the step it left, whatever the load on the
+machine, instead of finding the run coasted to its end.
 """
 from __future__ import annotations
+
+import math
 
 
 class LockstepGate:
@@ -21,21 +27,43 @@ class LockstepGate:
     ----------
     controllers : names of the controllers that must answer each step
     timeout_s, lost_wait_s, resend_period_s : wall-clock waits [s]
+    respawn_wait_s : wall-clock hold for a controller whose node left the graph, before it
+        is coasted on [s]; 0: coast at once
     """
 
-    def __init__(self, controllers, timeout_s: float, lost_wait_s: float, resend_period_s: float):
+    def __init__(self, controllers, timeout_s: float, lost_wait_s: float, resend_period_s: float,
+                 respawn_wait_s: float = 0.0):
         self.controllers = tuple(controllers)
+        self.respawn_wait_s = respawn_wait_s
+        self.absent_since: dict[str, float] = {}  # node gone from the graph, since [wall s]
         self.timeout_s = timeout_s
         self.lost_wait_s = lost_wait_s
         self.resend_period_s = resend_period_s
         self.lost: set[str] = set()
-        self.absent: set[str] = set()  # controllers whose node is gone from the graph: no wait
+        self.absent: set[str] = set()  # controllers not waited for (see mark_absent)
         self.pending_ns: int | None = None
         self.received: dict = {}
         self.sent_wall_s = 0.0
         self.resent = False
         self.timeouts = 0
         self.recoveries = 0
+
+    def mark_absent(self, gone, refused, now_s: float) -> None:
+        """Controllers whose node has left the graph (``gone``: a respawn may bring it back)
+        and those whose topic carries an intruder (``refused``: never waited for)."""
+        gone = set(gone)
+        self.absent_since = {c: self.absent_since.get(c, now_s) for c in gone}
+        self.absent = gone | set(refused)
+
+    def holding(self, now_s: float) -> bool:
+        """True while a gone controller's respawn is still awaited (time stands still)."""
+        return any(now_s - since < self.respawn_wait_s for since in self.absent_since.values())
+
+    def _wait_limit(self, c: str, now_s: float) -> float:
+        if c in self.absent:
+            since = self.absent_since.get(c)
+            return math.inf if since is not None and now_s - since < self.respawn_wait_s else 0.0
+        return self.lost_wait_s if c in self.lost else self.timeout_s
 
     def begin(self, stamp_ns: int, now_s: float) -> None:
         """Start waiting for the commands answering the state stamped ``stamp_ns``."""
@@ -81,8 +109,7 @@ class LockstepGate:
         if not missing:
             return []
         # Wait for the longest applicable wait of any missing controller.
-        limit = max(0.0 if c in self.absent else self.lost_wait_s if c in self.lost else self.timeout_s
-                    for c in missing)
+        limit = max(self._wait_limit(c, now_s) for c in missing)
         if waited < limit:
             return []
         newly = [c for c in missing if c not in self.lost]

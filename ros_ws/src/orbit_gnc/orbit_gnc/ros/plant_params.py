@@ -25,6 +25,9 @@ def plant_node_specs(dt_s: float, duration_s: float, roles) -> list[ParamSpec]:
                   'plant coasts and declares the controller lost [s]', lo=1.0e-3, hi=600.0),
         ParamSpec('lost_wait_s', 0.2, 'lockstep: wall-clock wait per step for a lost controller [s]',
                   lo=0.0, hi=600.0),
+        ParamSpec('respawn_wait_s', 0.0, 'lockstep: wall-clock hold for a controller whose node '
+                  'left the graph, awaiting its respawn, before the plant coasts on it [s]; '
+                  '0: coast at once', lo=0.0, hi=3600.0, read_only=True),
         ParamSpec('resend_period_s', 0.5, 'lockstep: wall-clock wait before the state is sent once '
                   'more (first samples may be lost while endpoints match) [s]', lo=1.0e-3, hi=600.0),
         ParamSpec('stale_timeout_s', 2.0 * dt_s, 'realtime: a command older than this (sim time) '

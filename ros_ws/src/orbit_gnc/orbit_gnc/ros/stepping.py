@@ -22,7 +22,7 @@ class LockstepStepping:
 
     def __init__(self, controllers, p: dict):
         self.gate = LockstepGate(controllers, p['command_timeout_s'], p['lost_wait_s'],
-                                 p['resend_period_s'])
+                                 p['resend_period_s'], p['respawn_wait_s'])
 
     def begin(self, t_s: float, now_s: float) -> None:
         self.gate.begin(seconds_to_ns(t_s), now_s)

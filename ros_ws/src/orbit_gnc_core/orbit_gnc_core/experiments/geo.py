@@ -20,6 +20,7 @@ which of them it rests on (docs/geo_model_choices.md):
 from __future__ import annotations
 
 import json
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -50,6 +51,8 @@ def add_arguments(parser) -> None:
     parser.add_argument('--thrust-max', type=float, default=None, help='thrust limit per axis [N] (default: unlimited)')
     parser.add_argument('--torque-max', type=float, default=None, help='torque limit per axis [N m] (default: unlimited)')
     parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    parser.add_argument('--quiet', action='store_true',
+                        help='no progress bar (it is drawn on stderr only when stderr is a terminal)')
 
 
 def _specs(sc, unit, att_law, reading='thrust'):
@@ -91,6 +94,12 @@ def main(args) -> int:
     durations = {'per_m': args.duration_per_m or sc['simulation']['per_m']['duration_s'],
                  'per_km': args.duration_per_km or sc['simulation']['per_km']['duration_s']}
     runs, batches, warn_runs = {}, {}, []
+    plan = {unit: [s for r in READINGS for s in _specs(sc, unit, att_law, r)] for unit in ('per_m', 'per_km')}
+    n_fig = len([s for s in plan[fig_unit] if s.orbital_rate_thrust_term == _default_reading(sc)])
+    long_figs = not args.no_figures and durations[fig_unit] > 3 * 86400.0
+    total = (2 * len(plan['per_m']) + len(plan['per_km'])
+             + (0 if args.no_figures else n_fig * (2 if long_figs else 1)))
+    bar = _progress_bar(total, args)
 
     def run_batch(specs, unit, continuous):
         with warnings.catch_warnings(record=True) as wl:
@@ -107,32 +116,57 @@ def main(args) -> int:
             runs[name].update(final_range_m=m['final_range_m'], euler_singular_steps=m['euler_singular_steps'],
                               **s.meta, omega_ri_reading='thrust' if s.orbital_rate_thrust_term else 'printed',
                               control_hold=hold, duration_s=durations[unit])
+        _advance(bar, len(specs), f'{unit} {hold}')
         return res
 
     for unit in ('per_m', 'per_km'):
-        specs = [s for r in READINGS for s in _specs(sc, unit, att_law, r)]
+        specs = plan[unit]
         res = run_batch(specs, unit, False)
         keep = [b for b, s in enumerate(specs) if s.orbital_rate_thrust_term == _default_reading(sc)]
         batches[unit] = ([specs[b] for b in keep], _subset(res, keep))
         if unit == 'per_m':
             run_batch(specs, unit, True)
-    # fine-grained first 600 s of the attitude (paper fig 10 spans 500 s)
-    specs_u, _ = batches[fig_unit]
-    detail = simulate_runs(sc, specs_u, duration_s=600.0, dt_s=dt, record_every=1)
     results = {'paper': 'Kosari & Beglari 2017 (seed 001)', 'figure_gain_unit': fig_unit,
                'attitude_control_law': att_law, 'dt_s': dt, 'durations_s': durations,
                'figure_omega_ri_reading': 'thrust' if _default_reading(sc) else 'printed',
                'initial_state': _initial_state_summary(sc), 'runs': runs,
                'pd_damping_ratio': pd_damping_ratios(sc),
                'claims': claims_by_section(runs, dt),
-               'warnings': warn_runs, 'wall_time_s': None}
+               'warnings': warn_runs, 'figures': [], 'wall_time_s': None}
     if not args.no_figures:
-        draw_figures(out, batches[fig_unit], detail, fig_unit)
+        specs_u, _ = batches[fig_unit]
+        # fine-grained first 600 s of the attitude (paper fig 10 spans 500 s), every step
+        detail = simulate_runs(sc, specs_u, duration_s=min(600.0, durations[fig_unit]), dt_s=dt, record_every=1)
+        _advance(bar, len(specs_u), 'first minutes')
+        day = None
+        if long_figs:   # the first day every 10 s: the fast PD loop (~1.8 h per_km) drawn without chords
+            day = simulate_runs(sc, specs_u, duration_s=86400.0, dt_s=dt, record_every=max(1, int(round(10.0 / dt))))
+            _advance(bar, len(specs_u), 'first day')
+        if bar is not None:
+            bar.set_postfix_str('figures')
+        figures = draw_figures(out, batches[fig_unit], detail, fig_unit, sc, day)
+        results['figures'] = [{'file': f, 'caption': c} for f, c in figures]
+    if bar is not None:
+        bar.close()
     results['wall_time_s'] = time.time() - t_start
     (out / 'results.json').write_text(json.dumps(results, indent=2, allow_nan=False, default=_json))
     (out / 'report.md').write_text(render_report(results))
     print(f'geo experiment: {len(runs)} runs, {time.time() - t_start:.1f} s -> {out}')
     return 0
+
+
+def _progress_bar(total: int, args):
+    """A tqdm bar over the runs simulated, on stderr; None with --quiet or when stderr is no terminal."""
+    if getattr(args, 'quiet', False) or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+    return tqdm(total=total, unit='run', desc='geo', file=sys.stderr, dynamic_ncols=True, leave=False)
+
+
+def _advance(bar, n: int, what: str) -> None:
+    if bar is not None:
+        bar.set_postfix_str(what, refresh=False)
+        bar.update(n)
 
 
 def _default_reading(sc) -> bool:
