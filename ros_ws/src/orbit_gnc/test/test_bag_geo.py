@@ -9,8 +9,8 @@ plant, the PD force law, the attitude law and the recorder) is recorded once; th
   (:func:`orbit_gnc_core.geo.closed_loop.run_closed_loop_geo`) and the launch summary:
   bit for bit, but for the metrics read off rho, which the bag holds in LVLH axes
   (rebuilt in ECI by the core's ``from_lvlh``: round-off of one rotation);
-* ``bag metrics --json``, ``bag compare`` and ``bag plot`` work on it, the figures with GEO
-  axis names; ``orbit-gnc report`` shows the GEO metric table.
+* ``bag metrics --json``, ``bag compare``, ``bag export`` (``geo_samples.csv``) and ``bag plot``
+  work on it, the figures with GEO axis names; ``orbit-gnc report`` shows the GEO metric table.
 
 The LEO figures are checked on a bag written from the in-process run (no DDS).
 """
@@ -55,6 +55,14 @@ def in_process():
 
 def _bag_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(cli_cmd('bag', *args), capture_output=True, text=True, timeout=120)
+
+
+def _bag_main(capsys, *args: str) -> str:
+    """``orbit-gnc bag ARGS`` in this process (the imports are paid once); returns stdout."""
+    from orbit_gnc.cli.main import main
+    capsys.readouterr()
+    assert main(['bag', *args]) == 0
+    return capsys.readouterr().out
 
 
 @pytest.mark.ros
@@ -103,28 +111,39 @@ def test_geo_bag_metrics_equal_in_process(geo_bag, in_process):
 
 
 @pytest.mark.ros
-def test_geo_bag_metrics_json_and_compare(geo_bag):
+def test_geo_bag_metrics_json_and_compare(geo_bag, capsys):
     from orbit_gnc_core.geo.layout import METRIC_NAMES
     bag = str(geo_bag[0])
-    res = _bag_cli('metrics', bag, '--json')
+    res = _bag_cli('metrics', bag, '--json')    # the installed command line, once
     assert res.returncode == 0, res.stderr
     m = json.loads(res.stdout)
     assert set(METRIC_NAMES) <= set(m) and m['scenario'] == 'geo_approach'
-    res = _bag_cli('metrics', bag)
-    assert res.returncode == 0 and 'approach_time_s' in res.stdout, res.stderr
-    res = _bag_cli('compare', bag, bag)
-    assert res.returncode == 0, res.stderr
-    assert 'approach time [s]' in res.stdout and 'peak torque [N m]' in res.stdout
-    rows = [line.split('  ')[0] for line in res.stdout.splitlines()]
+    assert 'approach_time_s' in _bag_main(capsys, 'metrics', bag)
+    out = _bag_main(capsys, 'compare', bag, bag)
+    assert 'approach time [s]' in out and 'peak torque [N m]' in out
+    rows = [line.split('  ')[0] for line in out.splitlines()]
     assert 'settle time [s]' not in rows and 'min radial [m]' not in rows   # no LEO row
 
 
 @pytest.mark.ros
-def test_geo_bag_plot_writes_geo_figures(geo_bag, tmp_path):
+def test_geo_bag_export_writes_geo_samples(geo_bag, in_process, tmp_path, capsys):
+    _bag_main(capsys, 'export', str(geo_bag[0]), '--csv', str(tmp_path / 'csv'))
+    assert not (tmp_path / 'csv' / 'leo_samples.csv').exists()
+    path = tmp_path / 'csv' / 'geo_samples.csv'
+    header = path.read_text().splitlines()[0].split(',')
+    rows = np.loadtxt(path, delimiter=',', skiprows=1)
+    _, ref = in_process
+    assert rows.shape == (len(ref.t_s), 26) and header[:4] == ['t_s', 'rho_x_m', 'rho_y_m', 'rho_z_m']
+    assert np.array_equal(rows[:, 1:7], ref.x_lvlh)      # %.17g: float64 round-trips
+    assert header[-3:] == ['torque_x_Nm', 'torque_y_Nm', 'torque_z_Nm']
+
+
+@pytest.mark.ros
+def test_geo_bag_plot_writes_geo_figures(geo_bag, tmp_path, capsys):
     from orbit_gnc.analysis.bag_plot import GEO_FIGURES
     out = tmp_path / 'fig'
-    res = _bag_cli('plot', str(geo_bag[0]), '--out', str(out))
-    assert res.returncode == 0, res.stderr
+    printed = _bag_main(capsys, 'plot', str(geo_bag[0]), '--out', str(out)).split()
+    assert sorted(printed) == sorted(str(out / f'{n}.{e}') for n in GEO_FIGURES for e in ('png', 'pdf'))
     for name in GEO_FIGURES:
         for ext in ('png', 'pdf'):
             assert (out / f'{name}.{ext}').stat().st_size > 1000, (name, ext)
@@ -133,8 +152,8 @@ def test_geo_bag_plot_writes_geo_figures(geo_bag, tmp_path):
 
 @pytest.mark.ros
 def test_geo_figures_name_geo_axes_and_limits(geo_bag):
-    from orbit_gnc.analysis.bag_plot import (_pyplot, figure_info, geo_attitude_error_rad,
-                                             geo_figures, scenario_members)
+    from orbit_gnc.analysis.bag_metrics import scenario_members
+    from orbit_gnc.analysis.bag_plot import _pyplot, figure_info, geo_attitude_error_rad, geo_figures
     from orbit_gnc.analysis.bag_metrics import bag_metrics
     from orbit_gnc.analysis.series import extract_series
     from orbit_gnc_core.figstyle import BODY_AXES
@@ -182,8 +201,8 @@ def test_report_of_a_geo_bag_has_the_geo_metrics(geo_bag, tmp_path, capsys):
 def test_leo_figures_band_bounds_limits_and_delta_v(tmp_path):
     from test_bag_offline import _trajectory_bag
     from orbit_gnc.analysis.bag_metrics import bag_metrics
-    from orbit_gnc.analysis.bag_plot import (LEO_FIGURES, _pyplot, figure_info, leo_figures,
-                                             plot_bag, scenario_members)
+    from orbit_gnc.analysis.bag_metrics import scenario_members
+    from orbit_gnc.analysis.bag_plot import LEO_FIGURES, _pyplot, figure_info, leo_figures, plot_bag
     from orbit_gnc.analysis.series import extract_series
     from orbit_gnc_core.figstyle import HILL_AXES
     _trajectory_bag(tmp_path / 'mpc', 'leo_mpc', 'mpc', 1800.0)

@@ -75,8 +75,10 @@ def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
         # leave (lost_wait_s each, a few seconds' worth) may coast.
         assert 'orbit_mpc_node respawned' in err and summary['respawns'] >= 1
         assert summary['coast_steps'] < 200
-        last = np.asarray(r['u_hill_N'])[-100:]
-        assert np.any(last != 0.0), 'no thrust after the respawn'
+        u = np.asarray(r['u_hill_N'])
+        zero = np.flatnonzero(np.all(u == 0.0, axis=1))
+        assert np.any(u[-100:] != 0.0), (f'no thrust after the respawn: {summary}, zero-thrust '
+                                         f'steps {zero[:5]}..{zero[-5:]} of {len(zero)}\n{err}')
     else:
         assert summary['respawns'] == 0 and summary['coast_steps'] > 0
         assert np.all(np.asarray(r['u_hill_N'])[-100:] == 0.0)  # coasting to the end

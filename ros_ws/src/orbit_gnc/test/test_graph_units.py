@@ -40,6 +40,26 @@ def test_gate_coasts_on_a_gone_controller_at_once_unless_a_respawn_is_awaited():
     assert g.offer('position', 300, 'u') == 'accepted' and g.complete() and g.recoveries == 1
 
 
+def test_authority_holds_judgement_on_a_writer_not_yet_named():
+    from types import SimpleNamespace as NS
+
+    from orbit_gnc.ros.authority import PENDING, REFUSED, TRUSTED, UNKNOWN_NODE, CommandAuthority
+
+    writers = [NS(node_name='orbit_mpc_node', node_namespace='/')]
+    sub = NS(get_publisher_count=lambda: len(writers))
+    node = NS(get_namespace=lambda: '/', get_publishers_info_by_topic=lambda topic: list(writers))
+    auth = CommandAuthority(node, {'position': ('/orbit/thrust_cmd', sub, 'orbit_mpc_node', '/')})
+    assert auth.judge('position') == TRUSTED
+    writers.append(NS(node_name=UNKNOWN_NODE, node_namespace='/'))   # a respawn, not yet named
+    assert auth.judge('position') == PENDING and auth.pending() == ['position']
+    assert auth.active_intruders() == [] and auth.values()['intruders'] == 'none'
+    writers[-1].node_name = 'orbit_mpc_node'                           # named: ours (a duplicate)
+    assert auth.judge('position') == TRUSTED and auth.values()['duplicate_sources'] == 1
+    writers[-1].node_name = 'stray'                                    # another node: refused
+    writers.append(NS(node_name='x', node_namespace='/'))
+    assert auth.judge('position') == REFUSED and auth.active_intruders() == ['/stray', '/x']
+
+
 def test_domain_leases_are_exclusive_and_user_settings_win():
     a, b = pick_free_domain_id(), pick_free_domain_id()
     try:

@@ -6,7 +6,9 @@ the receive time ``log_time_ns`` and, for stamped messages, ``stamp_s`` [s].
 Variable-length fields (e.g. diagnostic status lists) are written as JSON.
 A ``leo_samples.csv`` with the paired state/command samples is added when
 the LEO topics are present (``leo_samples_<spacecraft>.csv`` each when the
-bag holds several spacecraft).
+bag holds several spacecraft); a GEO spacecraft (``mission: geo`` in the stored
+scenario, or its ``attitude`` and ``reference_eci`` topics) gets ``geo_samples.csv``
+instead: its :class:`orbit_gnc.analysis.series.GeoSeries` columns, one row per state.
 """
 from __future__ import annotations
 
@@ -17,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orbit_gnc.analysis.series import extract_all_series, label
+from orbit_gnc.analysis.bag_metrics import scenario_members
+from orbit_gnc.analysis.series import bag_missions, extract_series, label
 from orbit_gnc.bag.io.bag_reader import Bag
 from orbit_gnc.bag.io.decode import decode, ensure_type
 from orbit_gnc.bag.io.errors import BagError
@@ -88,15 +91,25 @@ def export_csv(bag: Bag, out_dir: str | Path) -> list[Path]:
         for fh, _ in writers.values():
             fh.close()
     try:
-        series = extract_all_series(bag)
-    except BagError:   # no LEO topics, or no command pairs with a state
+        series = extract_series(bag, bag_missions(bag, scenario_members(bag)))
+    except BagError:   # no state topic, or no command pairs with a state
         series = {}
     for name, s in series.items():
-        path = out / ('leo_samples.csv' if len(series) == 1
-                      else f"leo_samples_{label(name).replace('/', '__')}.csv")
-        header = ['t_s', 'x_m', 'y_m', 'z_m', 'vx_m_s', 'vy_m_s', 'vz_m_s',
-                  'ux_N', 'uy_N', 'uz_N']
-        np.savetxt(path, np.column_stack([s.t_s, s.x_hill, s.u_hill_N]), delimiter=',',
-                   header=','.join(header), comments='', fmt='%.17g')
+        path = out / (f'{s.mission}_samples.csv' if len(series) == 1
+                      else f"{s.mission}_samples_{label(name).replace('/', '__')}.csv")
+        if s.mission == 'geo':
+            header = ['t_s', *(f'rho_{a}_m' for a in 'xyz'), *(f'rho_dot_{a}_m_s' for a in 'xyz'),
+                      *(f'r_target_eci_{a}_m' for a in 'xyz'),
+                      *(f'v_target_eci_{a}_m_s' for a in 'xyz'), *(f'q_{a}' for a in 'xyzw'),
+                      *(f'omega_body_{a}_rad_s' for a in 'xyz'), *(f'force_{a}_N' for a in 'xyz'),
+                      *(f'torque_{a}_Nm' for a in 'xyz')]
+            data = np.column_stack([s.t_s, s.rho_m, s.rho_dot_m_s, s.r_target_eci_m,
+                                    s.v_target_eci_m_s, s.q_xyzw, s.omega_body_rad_s, s.force_N,
+                                    s.torque_Nm])
+        else:
+            header = ['t_s', 'x_m', 'y_m', 'z_m', 'vx_m_s', 'vy_m_s', 'vz_m_s',
+                      'ux_N', 'uy_N', 'uz_N']
+            data = np.column_stack([s.t_s, s.x_hill, s.u_hill_N])
+        np.savetxt(path, data, delimiter=',', header=','.join(header), comments='', fmt='%.17g')
         paths.append(path)
     return paths

@@ -72,6 +72,22 @@ def member_scenarios(bag: Bag, sc: dict) -> dict[str, dict]:
     return {c: by_name[c] for c in crafts}
 
 
+def scenario_members(bag: Bag, scenario: str | None = None) -> dict[str, dict]:
+    """Spacecraft name -> member scenario of ``bag`` (``{}`` where the bag stores none).
+
+    Raises
+    ------
+    BagError
+        ``scenario`` is given and does not load, or the scenario lacks a recorded spacecraft.
+    """
+    try:
+        return member_scenarios(bag, scenario_of(bag, scenario))
+    except BagError:
+        if scenario:
+            raise        # a scenario asked for by name must load
+        return {}
+
+
 def _require_leo(sc: dict) -> None:
     if 'thrusters' not in sc or 'spacecraft' not in sc:
         raise BagError(f"scenario {sc.get('name', '?')!r} is not a LEO scenario")

@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from orbit_gnc.analysis.bag_metrics import scenario_members
 from orbit_gnc.analysis.series import GeoSeries, LeoSeries, bag_missions, extract_series, label
 from orbit_gnc.bag.io.bag_reader import Bag
 from orbit_gnc.bag.io.errors import BagError
@@ -58,18 +59,6 @@ def _pyplot():
     from orbit_gnc_core.figstyle import apply_style
     apply_style(plt)
     return plt
-
-
-def scenario_members(bag: Bag, scenario: str | None = None) -> dict[str, dict]:
-    """Spacecraft name -> member scenario of ``bag`` (``{}`` where the bag stores none)."""
-    from orbit_gnc.analysis.bag_metrics import member_scenarios
-    from orbit_gnc.bag.io.bag_scenario import scenario_of
-    try:
-        return member_scenarios(bag, scenario_of(bag, scenario))
-    except BagError:
-        if scenario:
-            raise        # a scenario asked for by name must load
-        return {}
 
 
 def plot_bag(bag: Bag, out_dir: str | Path, thrust_max_N=None, *, scenario: str | None = None,

@@ -18,7 +18,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import wire
-from orbit_gnc.ros.authority import CommandAuthority, NodeWatch
+from orbit_gnc.ros.authority import PENDING, REFUSED, CommandAuthority, NodeWatch
 from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.flow import FlowControl, FlowPublisher
 from orbit_gnc.ros.plant_params import plant_node_specs
@@ -72,6 +72,7 @@ class OrbitSimNode(Node):
                               (ns or '/')) for c, v in self.vehicle_of.items()}
         self.authority = CommandAuthority(self, {
             c: (v.subs[c].topic_name, v.subs[c], *self.source_of[c]) for c, v in self.vehicle_of.items()})
+        self.deferred: dict = {}   # controller -> command held while its writer is not yet named
         self.watch = NodeWatch(self, list(set(self.source_of.values())) + [(p['record_node'], ns or '/')])
         self.record = PlantRecord(p['result_path'], self.vehicles, self._now)
         self.run_state = 'running'
@@ -183,7 +184,9 @@ class OrbitSimNode(Node):
             # intruder (its commands are refused anyway).
             self.gate.mark_absent(
                 gone=[c for c in self.controllers if self.source_of[c] in self.watch.lost],
-                refused=[c for c in self.controllers if not self.authority.trusted[c]], now_s=now)
+                refused=[c for c in self.controllers if self.authority.status[c] == REFUSED],
+                now_s=now)
+        self._judge_deferred()
         if self.watch.lost and not self.warn_lost_logged:
             self.get_logger().warn(f'node lost: {sorted(node_path(*n) for n in self.watch.lost)}')
         self.warn_lost_logged = bool(self.watch.lost)
@@ -212,10 +215,22 @@ class OrbitSimNode(Node):
         self.checkers[name].reject('malformed')
         self.warn = f'rejected {name} command: malformed ({exc})'
 
+    def _judge_deferred(self) -> None:
+        """Offer or refuse the commands held while their topic had a writer not yet named."""
+        self.gate.pending = set(self.authority.pending())
+        for name in [n for n in self.deferred if n not in self.gate.pending]:
+            self._on_command(name, self.deferred.pop(name))
+
     def _on_command(self, name: str, sample) -> None:
         self.trace.mark('command_in')
         chk = self.checkers[name]
-        if not self.authority.allows(name):
+        verdict = self.authority.judge(name)
+        if verdict == PENDING:   # a writer not yet named: judged once it is (_judge_deferred)
+            self.deferred[name] = sample
+            self.gate.pending.add(name)
+            self.authority.held += 1
+            return
+        if verdict == REFUSED:
             chk.reject('unauthorized')
             self.warn = f'rejected {name} command: unexpected publisher'
             return

@@ -15,6 +15,14 @@ accepted but reported as ``duplicate_sources``; ``orbit-gnc launch``
 refuses to share a domain with another graph, which is the case this rule
 cannot separate.
 
+A writer DDS has matched before the graph knows its node's name (rmw's
+``_NODE_NAME_UNKNOWN_``, for a fraction of a second after a node starts: a
+respawned controller, typically) is neither: the topic is ``pending``. Its
+commands are held, not judged: the latest one is kept and offered once the
+writer is named as the expected node, or counted as refused if it turns out
+to be another. Refusing them outright coasted up to 3,400 of 10,000 steps of
+a respawned run (measured, issue 9).
+
 Node watch. The expected nodes (the command sources, the recorder) are
 looked up in the graph every ``period_s``; one that disappears is reported
 by name until it returns.
@@ -22,6 +30,9 @@ by name until it returns.
 from __future__ import annotations
 
 import time
+
+TRUSTED, PENDING, REFUSED = 'trusted', 'pending', 'refused'
+UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'   # rmw's placeholder before the node is discovered
 
 
 class CommandAuthority:
@@ -38,21 +49,29 @@ class CommandAuthority:
         self.sources = sources
         self.namespace = node.get_namespace()
         self._count = {name: -1 for name in sources}
-        self.trusted = {name: True for name in sources}
+        self.status = {name: TRUSTED for name in sources}
         self.intruders: dict[str, set] = {name: set() for name in sources}
         self.duplicates = {name: 0 for name in sources}
+        self.held = 0   # commands held while their writer was not yet named (then judged)
 
-    def allows(self, name: str) -> bool:
-        """True when every writer matched on ``name``'s command topic is its expected source.
+    def judge(self, name: str) -> str:
+        """TRUSTED when every writer matched on ``name``'s command topic is its expected source,
+        REFUSED when one is another named node, PENDING while one is not yet named.
 
         Cheap when nothing changed (one matched-writer count, ~4 us); the
-        graph is consulted only when that count moves.
+        graph is consulted only when that count moves, or while PENDING.
         """
         sub = self.sources[name][1]
         count = sub.get_publisher_count()
-        if count != self._count[name]:
+        if count != self._count[name] or self.status[name] == PENDING:
             self.refresh(name, count)
-        return self.trusted[name]
+        return self.status[name]
+
+    def trusted(self, name: str) -> bool:
+        return self.status[name] == TRUSTED
+
+    def pending(self) -> list[str]:
+        return [name for name, st in self.status.items() if st == PENDING]
 
     def refresh(self, name: str, count: int | None = None) -> None:
         topic, sub, expected, namespace = self.sources[name]
@@ -60,9 +79,10 @@ class CommandAuthority:
         writers = self.node.get_publishers_info_by_topic(topic)
         key = (expected, namespace)
         own = [w for w in writers if (w.node_name, w.node_namespace) == key]
-        others = {_writer_name(w) for w in writers if (w.node_name, w.node_namespace) != key}
-        self.intruders[name] |= others
-        self.trusted[name] = not others
+        others = [w for w in writers if (w.node_name, w.node_namespace) != key]
+        named = {_writer_name(w) for w in others if w.node_name != UNKNOWN_NODE}
+        self.intruders[name] |= named
+        self.status[name] = REFUSED if named else PENDING if others else TRUSTED
         self.duplicates[name] = max(self.duplicates[name], len(own) - 1, 0)
 
     def refresh_all(self) -> None:
@@ -70,17 +90,15 @@ class CommandAuthority:
             self.refresh(name)
 
     def active_intruders(self) -> list[str]:
-        return sorted(n for name, ok in self.trusted.items() if not ok
+        return sorted(n for name, st in self.status.items() if st == REFUSED
                       for n in self.intruders[name])
 
     def values(self) -> dict:
         return {'intruders': ','.join(sorted(set().union(*self.intruders.values()))) or 'none',
-                'duplicate_sources': sum(self.duplicates.values())}
+                'duplicate_sources': sum(self.duplicates.values()), 'held_unnamed': self.held}
 
 
 def _writer_name(w) -> str:
-    if w.node_name == '_NODE_NAME_UNKNOWN_':  # rmw's placeholder before the node is discovered
-        return '(a node not yet named)'
     return f'{w.node_namespace.rstrip("/")}/{w.node_name}'
 
 

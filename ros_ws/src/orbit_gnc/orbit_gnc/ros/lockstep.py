@@ -41,6 +41,7 @@ class LockstepGate:
         self.resend_period_s = resend_period_s
         self.lost: set[str] = set()
         self.absent: set[str] = set()  # controllers not waited for (see mark_absent)
+        self.pending: set[str] = set()  # command topic has a writer not yet named: wait, as new
         self.pending_ns: int | None = None
         self.received: dict = {}
         self.sent_wall_s = 0.0
@@ -60,6 +61,8 @@ class LockstepGate:
         return any(now_s - since < self.respawn_wait_s for since in self.absent_since.values())
 
     def _wait_limit(self, c: str, now_s: float) -> float:
+        if c in self.pending:   # its answer may be held until its writer is named
+            return self.timeout_s
         if c in self.absent:
             since = self.absent_since.get(c)
             return math.inf if since is not None and now_s - since < self.respawn_wait_s else 0.0

@@ -1,4 +1,4 @@
-"""``orbit-gnc experiment geo``: the GEO paper's (001) cases, figures 1-13 and a claims report.
+"""``orbit-gnc experiment geo``: the GEO paper's (001) cases, figures (the paper's 1-13 and 14-20) and a claims report.
 
 Cases (paper sec. 5): decoupled (table 5 gains, no coupling), coupled from a calm start and
 coupled from a tumbling start (table 6 gains), each with the attitude PD on and off.
@@ -16,6 +16,11 @@ which of them it rests on (docs/geo_model_choices.md):
 * the control hold: zero-order hold over the step (the names without suffix) or the laws
   evaluated at every RK4 stage (``continuous``, names ending ``__continuous``; per_m only,
   where the ~1-2 min closed loop feels a 1 s hold; per_km's loop is ~1 h and does not).
+
+Besides the batches that give the results, the figures use the figure unit's runs again over
+the first 600 s with every step recorded and, for a horizon of days, over the first day every
+30 s (the per_km PD loop has a ~1.8 h period; the 12-day batch records every 10 min).  A tqdm
+bar on stderr counts the runs simulated (only on a terminal; ``--quiet`` turns it off).
 """
 from __future__ import annotations
 
@@ -139,12 +144,17 @@ def main(args) -> int:
         detail = simulate_runs(sc, specs_u, duration_s=min(600.0, durations[fig_unit]), dt_s=dt, record_every=1)
         _advance(bar, len(specs_u), 'first minutes')
         day = None
-        if long_figs:   # the first day every 10 s: the fast PD loop (~1.8 h per_km) drawn without chords
-            day = simulate_runs(sc, specs_u, duration_s=86400.0, dt_s=dt, record_every=max(1, int(round(10.0 / dt))))
+        if long_figs:   # the first day every 30 s: the fast PD loop (~1.8 h per_km) drawn without chords
+            day = simulate_runs(sc, specs_u, duration_s=86400.0, dt_s=dt, record_every=max(1, int(round(30.0 / dt))))
             _advance(bar, len(specs_u), 'first day')
+        fig_batch = batches[fig_unit]
+        n_steps = int(round(durations[fig_unit] / dt))
+        if fig_batch[1].t_s.size < 500:   # a short horizon recorded too coarsely to draw: record it finer
+            fig_batch = (specs_u, simulate_runs(sc, specs_u, duration_s=durations[fig_unit], dt_s=dt,
+                                                record_every=max(1, n_steps // 1000)))
         if bar is not None:
             bar.set_postfix_str('figures')
-        figures = draw_figures(out, batches[fig_unit], detail, fig_unit, sc, day)
+        figures = draw_figures(out, fig_batch, detail, fig_unit, sc, day)
         results['figures'] = [{'file': f, 'caption': c} for f, c in figures]
     if bar is not None:
         bar.close()

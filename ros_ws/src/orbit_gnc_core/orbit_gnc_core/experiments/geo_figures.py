@@ -36,7 +36,7 @@ CASE_STYLE = {'decoupled_calm': ('k', '-', 'decoupled (table 5)'),
 ATT_TEXT = {'attctl': 'attitude controlled', 'attfree': 'attitude uncontrolled'}
 AXIS_COLOURS = ('tab:blue', 'tab:orange', 'tab:green')
 WINDOW_S = 86400.0            # raw-trace window of the long horizon
-ENVELOPE_BINS = 96            # bins of the min/max envelope over the whole horizon
+ENVELOPE_BINS = 32            # bins of the min/max envelope over the whole horizon
 
 
 def wheel_momentum(rec: np.ndarray, inertia, mass_kg: float, thrust_term: bool, h0=(0.0, 0.0, 0.0)):
@@ -167,10 +167,18 @@ class _Figures:
             ax.axhline(ref, label=f'{ref:g} {unit} {what} (not enforced)', **style)
             ax.axhline(-ref, **style)
 
-    def _clip_note(self, ax, notes):
+    @staticmethod
+    def _log_y(ax):
+        """Decades labelled, minor ticks unlabelled (matplotlib otherwise sizes every minor label)."""
+        from matplotlib.ticker import LogLocator, NullFormatter
+        ax.yaxis.set_major_locator(LogLocator(base=10.0, numticks=8))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+
+    def _clip_note(self, ax, notes, top=False, right=False):
         if notes:
-            ax.text(0.01, 0.02, '\n'.join(notes), transform=ax.transAxes, fontsize=7.5, color='tab:red',
-                    va='bottom', ha='left', bbox=dict(fc='white', ec='none', alpha=0.8))
+            ax.text(0.99 if right else 0.01, 0.98 if top else 0.02, '\n'.join(notes), transform=ax.transAxes,
+                    fontsize=7.5, color='tab:red', va='top' if top else 'bottom', ha='right' if right else 'left',
+                    bbox=dict(fc='white', ec='none', alpha=0.8))
 
     def _bounded_limits(self, ax, values, pad=0.08):
         v = np.concatenate([np.ravel(x) for x in values]) if values else np.array([])
@@ -232,10 +240,11 @@ class _Figures:
                              if self.long else '') + '.')
 
     def body_rates(self):
-        for fig_n, att, case, long in ((4, 'attctl', 'coupled_calm', False), (5, 'attctl', 'coupled_tumbling', False),
-                                       (9, 'attfree', 'coupled_calm', True), (10, 'attfree', 'coupled_tumbling', False)):
+        for fig_n, att, case, long in ((4, 'attctl', 'coupled_calm', False),
+                                       (5, 'attctl', 'coupled_tumbling', False),
+                                       (9, 'attfree', 'coupled_calm', True),
+                                       (10, 'attfree', 'coupled_tumbling', False)):
             fig, axs = self.plt.subplots(1, 2, figsize=(11, 3.8))
-            notes_all = []
             for ax, model in zip(axs, MODELS):
                 n = self.name(case, att, model)
                 if long:
@@ -251,9 +260,8 @@ class _Figures:
                 ax.legend(loc='upper right')
                 if self.diverged(n):
                     dt_ = self.diverge_time(n, detail=not long)
-                    if dt_ < float(x[-1]):
-                        self._clip_note(ax, [f'diverges at {_t_text(dt_)}'])
-                        notes_all.append(model)
+                    self._clip_note(ax, [f'diverges at {_t_text(dt_)}'
+                                         + ('' if dt_ < float(x[-1]) else ', after this window')])
             start = case.replace('coupled_', '')
             fig.suptitle(f'Fig {fig_n}: body rate relative to the orbital frame, {start} start, {ATT_TEXT[att]}')
             fig.tight_layout()
@@ -272,7 +280,7 @@ class _Figures:
                 notes = []
                 for lab, n, c, ls in runs:
                     f = np.linalg.norm(self.rec(n, L.R_FORCE), axis=1)
-                    if self.long:
+                    if self.long and not self.diverged(n):
                         tc, _, hi = _envelope(self.t, f, self.span)
                         ax.semilogy(tc / ts, hi, color=c, ls=ls, label=lab + ' (max per bin)')
                     else:
@@ -285,10 +293,11 @@ class _Figures:
                 elif self.thrust_max is not None:
                     ax.axhline(self.thrust_max * np.sqrt(3), label='per-axis limit x sqrt(3)', **FS.LIMIT_STYLE)
                 ax.set_xlabel(tl)
+                self._log_y(ax)
                 ax.set_ylabel('|F_C| [N]')
                 ax.set_title(f'{start} start')
-                ax.legend(loc='upper right')
-                self._clip_note(ax, notes)
+                ax.legend(loc='lower left', fontsize=7.5)
+                self._clip_note(ax, notes, top=True, right=True)
             fig.suptitle(f'Fig {fig_n}: control force magnitude, {ATT_TEXT[att]} ({self.unit} gains)')
             fig.tight_layout()
             self.save(fig, f'fig{fig_n:02d}_force_{att}.png',
@@ -301,7 +310,9 @@ class _Figures:
         as points (no straight chords between samples far apart on a fast loop)."""
         from matplotlib.collections import LineCollection
 
-        fig, axs = self.plt.subplots(1, 2, figsize=(12, 5))
+        fig, axs = self.plt.subplots(1, 2 if self.long else 1, figsize=(12, 5) if self.long else (6.5, 5),
+                                     squeeze=False)
+        axs = axs[0]
 
         def lvlh(n, source):
             r = source.records[self.idx[n]]
@@ -331,13 +342,13 @@ class _Figures:
         ax.plot(0, 0, '*', color='k', ms=11, label='target')
         fig.colorbar(lc, ax=ax, label=f'time [{tu}]')
         ax.set_title('coupled, calm start' + (': first day' if self.day is not None or self.long else ''))
-        # right: the whole horizon, points coloured by time
-        ax2 = axs[1]
-        ts2, tu2 = FS.time_axis(self.span)
-        sc2 = ax2.scatter(p_all[:, 1] / scale, p_all[:, 0] / scale, c=self.t / ts2, s=3, cmap='viridis')
-        ax2.plot(0, 0, '*', color='k', ms=11, label='target')
-        fig.colorbar(sc2, ax=ax2, label=f'time [{tu2}]')
-        ax2.set_title(f'whole horizon, one point every {_t_text(float(self.t[1] - self.t[0]))}')
+        if self.long:   # right: the whole horizon, points coloured by time
+            ax2 = axs[1]
+            ts2, tu2 = FS.time_axis(self.span)
+            sc2 = ax2.scatter(p_all[:, 1] / scale, p_all[:, 0] / scale, c=self.t / ts2, s=3, cmap='viridis')
+            ax2.plot(0, 0, '*', color='k', ms=11, label='target')
+            fig.colorbar(sc2, ax=ax2, label=f'time [{tu2}]')
+            ax2.set_title(f'whole horizon, one point every {_t_text(float(self.t[1] - self.t[0]))}')
         for a in axs:
             a.set_xlim(-lim, lim)
             a.set_ylim(-lim, lim)
@@ -349,8 +360,9 @@ class _Figures:
         fig.tight_layout()
         self.save(fig, 'fig13_trajectory_lvlh.png',
                   f'Fig 13: relative trajectory in the target LVLH frame, lever-arm coupling, attitude controlled, '
-                  f'both axes in {lu}: left the first day coloured by time, right the whole horizon. The '
-                  f'cross-track part stays below {oop:.2g} m, too small to draw at this scale (fig 3 and 8 '
+                  f'both axes in {lu}, coloured by time'
+                  + (': left the first day, right the whole horizon. The ' if self.long else '. The ')
+                  + f'cross-track part stays below {oop:.2g} m, too small to draw at this scale (fig 3 and 8 '
                   'show it in m).')
 
     def range_log(self):
@@ -371,6 +383,7 @@ class _Figures:
                         ax.plot(td / ts, rng[np.isfinite(rng)][-1], 'x', color=c, ms=8)
                         notes.append(f'{lab}, {ATT_TEXT[att]}: diverges at {_t_text(td)} (x)')
             ax.axhline(self.approach_m, label=f'approach radius {self.approach_m:g} m', **FS.LIMIT_STYLE)
+            self._log_y(ax)
             ax.set_xlabel(tl)
             ax.set_ylabel('|rho| [m]')
             ax.set_title(MODEL_TITLE[model])
@@ -396,6 +409,7 @@ class _Figures:
                 ax.semilogy(td / ts, np.degrees(self.rec(n, L.R_ATT_ERR, detail=True)), color=c, ls=ls,
                             label=f'{lab}, {model}')
         ax.axhline(self.settle_deg, label=f'settled: {self.settle_deg:g} deg', **FS.LIMIT_STYLE)
+        self._log_y(ax)
         ax.set_xlabel(tl)
         ax.set_ylabel('attitude error angle [deg]')
         ax.set_title(f'attitude controlled, first {td[-1]:.0f} s')
@@ -551,7 +565,7 @@ class _Figures:
             ax.set_ylabel('cumulative delta-v [m/s]')
             ax.set_title(MODEL_TITLE[model])
             ax.legend(loc='lower right', fontsize=7)
-            self._clip_note(ax, notes)
+            self._clip_note(ax, notes, top=True)
         fig.suptitle(f'Fig 20: cumulative delta-v ({self.unit} gains)')
         fig.tight_layout()
         step = float(self.t[1] - self.t[0]) if self.t.size > 1 else 0.0

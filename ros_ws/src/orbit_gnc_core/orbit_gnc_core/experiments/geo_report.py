@@ -318,7 +318,12 @@ def _claims(runs, unit, model, sfx=''):
         out['C3'] = (verdict(h), f'extra delta-v from leaving the attitude uncontrolled: calm {_signed_speed(dc)}, '
                                  f'tumbling {_signed_speed(dt_)} (holds when tumbling costs over 10 times more).')
     else:
-        out['C3'] = (verdict(None), 'a tumbling run diverges under this model, so its cost cannot be measured.')
+        calm = (_signed_speed(dvcf - dvc) if dvc is not None and dvcf is not None else 'not measured')
+        out['C3'] = (verdict(None), f'extra delta-v from leaving the attitude uncontrolled, calm start: {calm}; a '
+                                    'tumbling run diverges under this model (range when stopped: attitude '
+                                    f"controlled {distance(g('coupled_tumbling', 'attctl', 'final_range_m'))}, "
+                                    f"uncontrolled {distance(g('coupled_tumbling', 'attfree', 'final_range_m'))}), "
+                                    'so its cost cannot be measured.')
     # C4
     od = dec('max_out_of_plane_m')
     out['C4'] = (verdict(od < 1e-3 and (oc or 0) > 1e-3),

@@ -104,8 +104,12 @@ def run_plan(sc: dict, sweep: bool = True) -> dict:
     return plan
 
 
-def run_experiment(sc: dict, sweep: bool = True, progress: bool = True) -> dict:
-    """Run every case; return the results.json content plus the trajectories under '_traj'."""
+def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
+                   frontier_points: int = FRONTIER_POINTS) -> dict:
+    """Run every case; return the results.json content plus the trajectories under '_traj'.
+
+    ``frontier_points``: the LP frontier's sample count (fewer: a faster, coarser frontier; no
+    other number changes)."""
     plan = run_plan(sc, sweep)
     bar = _progress_bar(plan, progress)
     runs, trajectories = {}, {}
@@ -118,7 +122,7 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True) -> dict:
     if bar is not None:
         bar.close()
     bounds = physical_bounds(sc, runs)
-    bounds['frontier'] = time_fuel_frontier(sc)
+    bounds['frontier'] = time_fuel_frontier(sc, frontier_points)
     place_on_frontier(sc, plan, runs)
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
@@ -272,13 +276,18 @@ def _parameters(sc):
             'reference_model': sc.get('reference_model', 'j2')}
 
 
-def write_outputs(out: Path, sc: dict, results: dict) -> None:
+def write_outputs(out: Path, sc: dict, results: dict) -> dict:
+    """Write results.json, the figures and report.md into ``out``; return the figures
+    ({figure id: {'file': PNG name, 'caption': text}}, as embedded in report.md)."""
     out.mkdir(parents=True, exist_ok=True)
     trajectories = results.pop('_traj')
-    (out / 'results.json').write_text(json.dumps(results, indent=2, default=_json_default))
-    figures = leo_figures.draw_all(out, trajectories, results, sc)
-    (out / 'report.md').write_text(leo_report.render(results, figures))
-    results['_traj'] = trajectories
+    try:
+        (out / 'results.json').write_text(json.dumps(results, indent=2, default=_json_default))
+        figures = leo_figures.draw_all(out, trajectories, results, sc)
+        (out / 'report.md').write_text(leo_report.render(results, figures))
+    finally:
+        results['_traj'] = trajectories
+    return figures
 
 
 def _json_default(obj):

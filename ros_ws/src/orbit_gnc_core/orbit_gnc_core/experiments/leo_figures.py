@@ -35,8 +35,8 @@ WINDOW_FACTOR = 1.5            # ... and 1.5 x the latest settle time of the mai
 WINDOW_ROUND_S = 900.0         # ... rounded up to 15 min
 WINDOW_DEFAULT_S = 5400.0      # when none of the main runs settled
 MAIN_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel', 'lqr')
-DELTA_V_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel', 'lqr_q_per_km2',
-                'lqr', 'lqr_saturated')
+DELTA_V_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel', 'lqr', 'lqr_q_per_km2',
+                'lqr_saturated')
 QP_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel')
 STATUS_COLOURS = {'solved': 'tab:green', 'soft': 'tab:orange', 'other': 'tab:red'}
 STATUS_LABELS = {'solved': 'step status: QP (LP) solved', 'soft': 'step status: QP infeasible, soft-constraint fallback',
@@ -79,12 +79,11 @@ def _colour(name: str, results: dict) -> str:
     return color_for(kind)
 
 
-def _shade(colour: str, k: int, n: int) -> tuple:
-    """The ``k``-th of ``n`` shades of one family's colour (from darker to lighter)."""
+def _shade(colour: str, k: int, n: int = 0) -> tuple:
+    """The ``k``-th shade of one family's colour: the colour itself first, then lighter and
+    darker in turn (the family stays recognisable; line styles tell the members apart)."""
     rgb = np.array(mcolors.to_rgb(colour))
-    if n <= 1:
-        return tuple(rgb)
-    f = -0.35 + 0.75 * k / (n - 1)        # -0.35 (darker) .. +0.4 (lighter)
+    f = (0.0, 0.4, -0.35, 0.6, -0.5, 0.75)[k % 6]
     out = rgb * (1 + f) if f < 0 else rgb + (1 - rgb) * f
     return tuple(np.clip(out, 0, 1))
 
@@ -210,7 +209,7 @@ def _drift_figure(path, name, traj, results):
         ax.set_ylabel(f'{AXES[i]} [{unit}]')
     axes[-1].set_xlabel(f'time [{tu}]')
     axes[0].legend(loc='upper left')
-    axes[0].set_title('Uncontrolled drift in the Hill frame (J2 and differential drag)')
+    axes[0].set_title('Uncontrolled drift in the Hill frame')
     fig.align_ylabels(axes)
     final = run['final_position_error_m']
     return _save(fig, path, f'Uncontrolled drift: position error per Hill axis over the whole run '
@@ -524,7 +523,7 @@ def _delta_v_figure(path, names, trajectories, results, sc, window_s):
     axes[0].set_ylim(0, top)
     axes[1].set_yscale('log')
     _log_limits(axes[1], [_positive(c[1]) for c in curves.values()])
-    axes[0].set_title(f'first {duration(window_s)} (linear; runs above {speed(top)} off scale)')
+    axes[0].set_title(f'first {duration(window_s)} (linear; runs above {number(top)} m/s off scale)')
     axes[1].set_title(f'whole run ({duration(t_end)}, log)')
     fig.suptitle('Cumulative delta-v (sum over axes of the integral of |F_i| / m)')
     _legend_below(fig, axes, ncol=3)
@@ -601,48 +600,70 @@ def _qp_figure(path, names, trajectories, results, window_s):
     return _save(fig, path, text)
 
 
+def _label_points(ax, points, dx_frac=0.03):
+    """Label (x, y, name) points of a log-y axis, names of coincident points merged, labels
+    pushed apart vertically so none overlaps the next (a thin line leads to each point)."""
+    merged = {}
+    for x, y, name in points:
+        merged.setdefault((round(x, 6), round(y, 9)), []).append(name)
+    y0, y1 = (math.log10(v) for v in ax.get_ylim())
+    x0, x1 = ax.get_xlim()
+    gap = 0.035 * (y1 - y0)
+    prev = math.inf
+    for (x, y), names in sorted(merged.items(), key=lambda kv: -kv[0][1]):
+        ly = min(math.log10(y), prev - gap)
+        prev = ly
+        ax.annotate(' = '.join(names), (x, y), xytext=(x + dx_frac * (x1 - x0), 10 ** ly), textcoords='data',
+                    fontsize=7, va='center', arrowprops={'arrowstyle': '-', 'lw': 0.4, 'color': '0.5'},
+                    bbox={'fc': 'white', 'ec': 'none', 'alpha': 0.75, 'pad': 0.4})
+
+
 def _frontier_figure(path, results):
-    """Delta-v against settle time: the LP frontiers as curves, every run that settled as a labelled
-    point; the right panel zooms on the frontier's knee, where the constrained runs sit."""
+    """Delta-v against settle time: the LP frontiers as curves, every run that settled as a point
+    in its family's colour; the right panel zooms on the frontier's knee, where the constrained
+    runs sit."""
     f = results['bounds']['frontier']
-    fig, axes = _fig(1, 2, figsize=(13, 6))
+    fig, axes = _fig(1, 2, figsize=(14, 6.5))
     settled = [n for n, r in results['runs'].items() if r['settle_time_s'] is not None and r['delta_v_m_s'] > 0]
     unsettled = [n for n in results['runs'] if n not in settled]
     t0 = f['thrust_limits']['min_time_s']
     zoom = (0.85 * t0, 2.0 * t0)
-    st, unit = time_axis(f['max_time_s'])
+    spans = (1.02 * f['max_time_s'], zoom[1])
     for k, ax in enumerate(axes):
+        st, unit = time_axis(spans[k])
         for key, label, style in (('thrust_limits', 'LP frontier: thrust limits', '-'),
                                   ('radial_dx_ge_0', 'LP frontier: thrust limits and dx >= 0', '--')):
             ax.plot(np.asarray(f[key]['time_s']) / st, f[key]['delta_v_m_s'], style, color='k', lw=1.5, label=label)
-        shown = [n for n in settled if k == 0 or zoom[0] <= results['runs'][n]['settle_time_s'] <= zoom[1]]
-        shown.sort(key=lambda n: results['runs'][n]['delta_v_m_s'])
-        for i, name in enumerate(shown):
+        in_zoom = [n for n in settled if zoom[0] <= results['runs'][n]['settle_time_s'] <= zoom[1]]
+        shown = settled if k == 0 else in_zoom
+        for name in shown:
             r = results['runs'][name]
             ideal = r.get('lp_fuel_bound_note', '').startswith('ideal')
             marker = 'x' if ideal else ('*' if name.startswith('mpc_fuel') else 'o')
             ax.plot(r['settle_time_s'] / st, r['delta_v_m_s'], marker, color=_colour(name, results),
-                    ms=11 if marker == '*' else 6, mec='k' if marker == 'o' else None, mew=0.5)
-            in_zoom = zoom[0] <= r['settle_time_s'] <= zoom[1]
-            if k == 1 or not in_zoom:
-                ax.annotate(name, (r['settle_time_s'] / st, r['delta_v_m_s']), fontsize=7,
-                            xytext=(6, (-1) ** i * 5 - 3), textcoords='offset points')
+                    ms=12 if marker == '*' else 7, mec='k' if marker == 'o' else None, mew=0.5 if marker == 'o' else 1.5)
         ax.set_yscale('log')
         ax.set_xlabel(f'manoeuvre (settle) time [{unit}]')
         ax.set_ylabel('delta-v, sum over axes [m/s]')
         ax.grid(True, which='both', alpha=0.25)
-    axes[0].set_xlim(0.0, 1.02 * f['max_time_s'] / st)
-    axes[0].set_title('all runs that settled (x: ideal actuator, *: fuel-optimal MPC, o: others)')
-    axes[1].set_xlim(zoom[0] / st, zoom[1] / st)
-    axes[1].set_ylim(0.8 * min(f['thrust_limits']['delta_v_m_s']), 25.0)
+        if k == 0:
+            ax.set_xlim(0.0, spans[0] / st)
+            ax.axvspan(zoom[0] / st, zoom[1] / st, color='0.9', zorder=0, label='zoomed on the right')
+        else:
+            ax.set_xlim(zoom[0] / st, zoom[1] / st)
+            ax.set_ylim(0.8 * min(f['thrust_limits']['delta_v_m_s']), 25.0)
+        labelled = [n for n in shown if k == 1 or n not in in_zoom]
+        _label_points(ax, [(results['runs'][n]['settle_time_s'] / st, results['runs'][n]['delta_v_m_s'], n)
+                           for n in labelled])
+    axes[0].set_title('every run that settled (x: ideal actuator, *: fuel-optimal MPC, o: other MPC)')
     axes[1].set_title(f'zoom: {duration(zoom[0])} to {duration(zoom[1])}')
-    axes[1].legend(loc='upper right')
     fig.suptitle('Time-fuel frontier (LP on the CW model) and every LEO run that settled')
+    _legend_below(fig, axes, ncol=3)
     text = ('The LP time-fuel frontier: the least delta-v that brings the initial error to rest at the origin in '
             'exactly the time on the x axis (solid: thrust limits alone; dashed: also dx >= 0), and every run that '
             'settled at (settle time, delta-v); colour: controller family (blue MPC, green fuel-optimal MPC, orange '
             'LQR with an ideal actuator, marked x: above the thrust limits the frontier assumes). Right: zoom on the '
-            'knee.')
+            'knee; runs at the same point share a label.')
     if unsettled:
         text += ' Not settled, not shown: ' + ', '.join(f'`{n}`' for n in unsettled) + '.'
     return _save(fig, path, text)
@@ -685,8 +706,8 @@ def draw_all(out: Path, traj: dict, results: dict, sc: dict) -> dict:
             out / 'fig9_lqr_force.png', 'LQR (ideal actuator) vs MPC: applied thrust per Hill axis',
             ['mpc', 'lqr'], traj, results, sc, window,
             f'Applied thrust per Hill axis in the first {duration(window)}: top the paper\'s MPC (linear), bottom '
-            f'the LQR with an ideal actuator on a symmetric log scale (linear within ±{number(_limits_N(sc)[0] / 10)} '
-            f'N) so its {number(runs["lqr"]["peak_force_N"])} N peak and the ±{number(_limits_N(sc)[0])} N limits '
+            f'the LQR with an ideal actuator on a symmetric log scale (linear inside the thrust limits, '
+            f'logarithmic beyond) so its {number(runs["lqr"]["peak_force_N"])} N peak and the ±{number(_limits_N(sc)[0])} N limits '
             f'(dashed) are both readable.', symlog=('lqr',))
     if 'frontier' in results['bounds']:
         figs['frontier'] = _frontier_figure(out / 'fig_frontier.png', results)
