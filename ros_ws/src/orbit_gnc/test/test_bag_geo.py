@@ -168,7 +168,8 @@ def test_geo_figures_name_geo_axes_and_limits(geo_bag):
         assert set(figs) == {'range', 'relative_position', 'attitude', 'torque', 'thrust', 'delta_v'}
         titles = {n: [ax.get_title(loc='left') for ax in f.axes] for n, f in figs.items()}
         ylabels = {n: [ax.get_ylabel() for ax in f.axes] for n, f in figs.items()}
-        assert all('LVLH' in t for t in titles['relative_position'] + titles['thrust'])
+        assert all('LVLH' in t for t in titles['relative_position'])
+        assert all('ECI' in t for t in titles['thrust'])   # where the PD force law saturates
         assert titles['torque'] == list(BODY_AXES)
         assert [t.get_text() for t in figs['attitude'].axes[1].get_legend().get_texts()] \
             == list(BODY_AXES)
@@ -185,6 +186,26 @@ def test_geo_figures_name_geo_axes_and_limits(geo_bag):
     finally:
         for f in figs.values():
             plt.close(f)
+    # a scenario with limits: drawn as lines, and the metrics see the clipped commands
+    from orbit_gnc.analysis.bag_metrics import geo_applied
+    limited = {**sc, 'limits': {'thrust_max_N': 5.0e4, 'torque_max_Nm': 0.1}}
+    figs = geo_figures(plt, s, figure_info(limited, 'geo'))
+    try:
+        for name, lim in (('torque', 0.1), ('thrust', 5.0e4)):
+            for ax in figs[name].axes:
+                assert {lim, -lim} <= {ln.get_ydata()[0] for ln in ax.lines[1:]}, name
+            assert 'no limit' not in figs[name].get_suptitle()
+    finally:
+        for f in figs.values():
+            plt.close(f)
+    force, torque = geo_applied(s, limited)
+    from orbit_gnc_core.geo.orbit import lvlh_vector_to_eci
+    f_eci = np.array([lvlh_vector_to_eci(f, r, v) for f, r, v in
+                      zip(force, s.r_target_eci_m[:-1], s.v_target_eci_m_s[:-1])])
+    assert np.abs(f_eci).max() == pytest.approx(5.0e4, rel=1e-12) and np.abs(torque).max() == 0.1
+    clipped = np.any(np.abs(np.array([lvlh_vector_to_eci(f, r, v) for f, r, v in zip(
+        s.force_N[:-1], s.r_target_eci_m[:-1], s.v_target_eci_m_s[:-1])])) > 5.0e4, axis=1)
+    assert clipped.any() and np.array_equal(force[~clipped], s.force_N[:-1][~clipped])
 
 
 @pytest.mark.ros

@@ -16,6 +16,12 @@ kind ``accel``        acceleration [m/s^2] in ``frame``
 
 Commands are a force [N] (role ``position``, topic ``orbit/thrust_cmd``) or a torque
 [N m] (role ``attitude``, ``orbit/torque_cmd``), held over the control step (ZOH).
+
+A mission may also offer a :class:`BatchPort` (``Mission.batch``): many closed loops of
+its plant and laws at once, for gain searches and Monte Carlo campaigns, where thousands
+of runs through the per-step ports would take minutes. Its cases are the same plant and
+laws as packed rows, and ``through_ports`` flies one of them through the per-step ports:
+tests hold the two equal (``test_geo_batch_port.py``).
 """
 from __future__ import annotations
 
@@ -106,12 +112,28 @@ class Law(Protocol):
         """New parameter values (run-time change): takes effect from the next command."""
 
 
+class BatchPort(Protocol):
+    """Many closed loops of one mission at once (PSO swarms, Monte Carlo campaigns).
+
+    A case is a state row and a parameter row (the plant's initial state; the laws' gains
+    and limits, the plant's mass, coupling, ...), in the mission's own named layout.
+    """
+
+    def simulate(self, y0_rows: np.ndarray, param_rows: np.ndarray, **options):
+        """Fly every case; returns the mission's batch result (metric rows by name)."""
+
+    def through_ports(self, sc: dict, y0: np.ndarray, params: np.ndarray, *,
+                      duration_s: float, dt_s: float):
+        """Fly one case through the per-step Plant and Law ports (the reference)."""
+
+
 class Mission(Protocol):
     """Builds a scenario's plant and laws, and says which parameters each node role has."""
 
     name: str
     signals: Sequence[Signal]        # what its plant publishes
     commands: Sequence[CommandPort]  # what its plant takes
+    batch: BatchPort | None          # many runs at once (None: loop the per-step ports)
 
     def roles(self, sc: dict) -> tuple[str, ...]:
         """The control roles this scenario flies, e.g. ('position',) or ('position', 'attitude')."""

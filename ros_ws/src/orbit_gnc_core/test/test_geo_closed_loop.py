@@ -61,8 +61,12 @@ def test_lvlh_round_trip(sc):
 def test_plant_clips_and_holds_commands(sc):
     plant = GeoPlant.from_scenario(sc)
     plant.max_force_N, plant.max_torque_N_m = 10.0, 0.5
-    f, tq = plant.step([100.0, -3.0, -50.0], [0.0, 2.0, -0.1], 1.0)
-    assert f.tolist() == [10.0, -3.0, -10.0] and tq.tolist() == [0.0, 0.5, -0.1]
+    cmd = np.array([100.0, -3.0, -50.0])
+    held_eci = np.clip(plant.force_lvlh_to_eci(cmd), -10.0, 10.0)   # per ECI axis, as the kernel
+    expected = plant.force_eci_to_lvlh(held_eci)                   # in the frame at step start
+    f, tq = plant.step(cmd, [0.0, 2.0, -0.1], 1.0)
+    assert np.max(np.abs(held_eci)) == 10.0 and np.linalg.norm(f) < np.linalg.norm(cmd)
+    assert np.allclose(f, expected, rtol=1e-14, atol=1e-12) and tq.tolist() == [0.0, 0.5, -0.1]
     assert plant.t_s == 1.0
     assert math.isclose(np.linalg.norm(plant.quaternion_xyzw()), 1.0, rel_tol=1e-15)
 

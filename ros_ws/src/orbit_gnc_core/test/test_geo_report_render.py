@@ -93,8 +93,9 @@ def test_every_table_parses_with_its_declared_cells(run):
 
 def test_no_python_reprs_and_human_units(run):
     _, text, _ = run
-    for bad in ('None', "['", "{'", 'nan', 'e+0'):
+    for bad in ('None', "['", "{'", 'e+0', 'True', 'False'):
         assert bad not in text, bad
+    assert not re.search(r'\b(nan|inf)\b', text)
     # GEO times in days, not 4.58e+05 s
     assert re.search(r'\b5\.3 d\b', text)
 

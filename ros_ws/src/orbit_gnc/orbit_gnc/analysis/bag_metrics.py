@@ -168,13 +168,15 @@ def geo_limits(sc: dict) -> tuple[float, float]:
 
 def geo_applied(series: GeoSeries, sc: dict) -> tuple[np.ndarray, np.ndarray]:
     """(force LVLH [N], torque body [N m]), (N, 3) each: the commands answering t_0..t_N-1
-    as the plant applies them (``GeoPlant.step``: each axis clipped at its limit).
+    as the plant applies them (``GeoPlant.step``: the force clipped per ECI axis by the core's
+    ``applied_force_lvlh``, the torque per body axis).
 
     Raises
     ------
     BagError
         A state t_0..t_N-1 with no recorded force or torque command.
     """
+    from orbit_gnc_core.geo.plant import applied_force_lvlh
     f_max, t_max = geo_limits(sc)
     out = []
     for what, cmd, limit in (('thrust_cmd', series.force_N, f_max),
@@ -184,8 +186,10 @@ def geo_applied(series: GeoSeries, sc: dict) -> tuple[np.ndarray, np.ndarray]:
         if missing.size:
             raise BagError(f'no {what} answers the state stamped {series.t_s[missing[0]]:.9g} s '
                            f'({missing.size} of {len(cmd)} steps unanswered)')
-        out.append(np.clip(cmd, -limit, limit))
-    return out[0], out[1]
+        out.append(cmd)
+    force = np.array([applied_force_lvlh(f, r, v, f_max) for f, r, v in
+                      zip(out[0], series.r_target_eci_m[:-1], series.v_target_eci_m_s[:-1])])
+    return force.reshape(-1, 3), np.clip(out[1], -t_max, t_max)
 
 
 def geo_spacecraft_metrics(series: GeoSeries, sc: dict, scenario_name: str = '') -> dict:

@@ -26,7 +26,7 @@ orbit normal) and body axes (``BODY_AXES``):
   the chaser's orbital frame R, the kernel's ``C_ALPHA`` that the metrics read) on a
   log scale with the settle angle, and the body rate omega_BI per body axis [deg/s];
 - ``torque``: commanded torque per body axis [N m] with the limits;
-- ``thrust``: commanded force per LVLH axis [N] with the limits;
+- ``thrust``: commanded force per ECI axis [N] (where the PD law saturates) with the limits;
 - ``delta_v``: cumulative delta-v [m/s], integral of |F|/m dt of the applied force
   (as ``orbit_gnc_core.geo.metrics``).
 
@@ -104,6 +104,16 @@ def _save_all(figs: dict, folder: Path) -> list[Path]:
 
 
 # ------------------------------------------------------------------------------ scenario facts
+def _force_eci(s) -> np.ndarray:
+    """(N, 3) commanded force [N] of a GeoSeries in ECI axes (NaN where none was recorded)."""
+    from orbit_gnc_core.geo.orbit import lvlh_vector_to_eci
+    out = np.full_like(s.force_N, np.nan)
+    for k, (f, r, v) in enumerate(zip(s.force_N, s.r_target_eci_m, s.v_target_eci_m_s)):
+        if np.all(np.isfinite(f)) and np.all(np.isfinite(r)) and np.all(np.isfinite(v)):
+            out[k] = lvlh_vector_to_eci(f, r, v)
+    return out
+
+
 def figure_info(sc: dict | None, mission: str, thrust_max_N=None) -> dict:
     """What the figures read from a (member) scenario; None where it has no value."""
     info = {'mission': mission, 'mass_kg': None, 'thrust_max_N': None, 'torque_max_N_m': None,
@@ -159,6 +169,13 @@ def _held_intervals(t_s: np.ndarray, dt_last_s) -> np.ndarray:
     return np.append(dt, float(dt_last_s) if dt_last_s else dt[-1])
 
 
+def _band_floor(values, threshold, tiny: float) -> float:
+    """Lower edge of a log-scale band below ``threshold``: under the data and the threshold."""
+    v = np.asarray(values, float)
+    low = float(np.nanmin(v)) / 2 if np.isfinite(v).any() else float(threshold) / 10
+    return max(tiny, min(low, float(threshold) / 10))
+
+
 def _limit_lines(ax, value, text: str | None = None) -> None:
     from orbit_gnc_core.figstyle import LIMIT_STYLE
     if value is not None and np.isfinite(value):
@@ -204,19 +221,19 @@ def leo_figures(plt, s: LeoSeries, info: dict, index: int = 0) -> dict:
         ax.set_ylim(min(ylim[0], -2 * band), max(ylim[1], 2 * band))   # bounds far off stay off
         ax.set_ylabel(f'$\\Delta {"xyz"[i]}$ [m]')
         ax.set_title(HILL_AXES[i], loc='left')
-    axs[0].legend(loc='upper right')
+    axs[0].legend(loc='best')
     axs[-1].set_xlabel(tlabel)
     figs['position_error'] = fig
 
     fig, ax = plt.subplots(figsize=(6.4, 3.0))
     norm = np.linalg.norm(s.state_x[:, :3], axis=1)
     ax.semilogy(t, np.maximum(norm, 1e-6), color=colour, label='$|\\Delta r|$')
-    ax.axhspan(max(1e-6, float(np.min(norm)) / 2), band, **BAND_STYLE,
+    ax.axhspan(_band_floor(norm, band, 1e-6), band, **BAND_STYLE,
                label=f'settled: below {band:g} m')
     ax.set_xlabel(tlabel)
     ax.set_ylabel('$|\\Delta r|$ [m]')
     ax.set_title('distance to the reference, Hill frame', loc='left')
-    ax.legend(loc='upper right')
+    ax.legend(loc='best')
     figs['position_norm'] = fig
 
     limit = _limits3(info['thrust_max_N'])
@@ -227,7 +244,7 @@ def leo_figures(plt, s: LeoSeries, info: dict, index: int = 0) -> dict:
         ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
         ax.set_title(HILL_AXES[i], loc='left')
     if limit is not None:
-        axs[0].legend(loc='upper right')
+        axs[0].legend(loc='best')
     axs[-1].set_xlabel(tlabel)
     figs['thrust'] = fig
 
@@ -253,7 +270,7 @@ def _delta_v_figure(plt, t, dv, tlabel: str, colour: str, how: str):
     ax.set_xlabel(tlabel)
     ax.set_ylabel('$\\Delta v$ [m/s]')
     ax.set_title(f'cumulative $\\Delta v$ ({how})', loc='left')
-    ax.legend(loc='lower right')
+    ax.legend(loc='best')
     return fig
 
 
@@ -292,12 +309,12 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
     ax.semilogy(t, np.maximum(rng, 1e-6), color=colour, label=r'$|\rho|$')
     radius = info['approach_radius_m']
     if radius:
-        ax.axhspan(max(1e-6, float(np.nanmin(rng)) / 2), float(radius), **BAND_STYLE,
+        ax.axhspan(_band_floor(rng, radius, 1e-6), float(radius), **BAND_STYLE,
                    label=f'approached: below {float(radius):g} m')
     ax.set_xlabel(tlabel)
     ax.set_ylabel(r'$|\rho|$ [m]')
     ax.set_title('range to the target', loc='left')
-    ax.legend(loc='upper right')
+    ax.legend(loc='best')
     figs['range'] = fig
 
     fig, axs = _axes3(plt, 'relative position, target LVLH frame')
@@ -314,16 +331,16 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
     ax_a.semilogy(t, np.maximum(alpha, 1e-9), color=colour, label=r'$\alpha$')
     settle = info['settle_angle_deg']
     if settle:
-        ax_a.axhspan(max(1e-9, float(np.nanmin(alpha)) / 2), float(settle), **BAND_STYLE,
+        ax_a.axhspan(_band_floor(alpha, settle, 1e-9), float(settle), **BAND_STYLE,
                      label=f'settled: below {float(settle):g} deg')
     ax_a.set_ylabel(r'$\alpha$ [deg]')
     ax_a.set_title('attitude error: principal angle of body w.r.t. orbital frame R', loc='left')
-    ax_a.legend(loc='upper right')
+    ax_a.legend(loc='best')
     for i in range(3):
         ax_w.plot(t, np.degrees(s.omega_body_rad_s[:, i]), color=f'C{i}', label=BODY_AXES[i])
     ax_w.set_ylabel(r'$\omega_{BI}$ [deg/s]')
     ax_w.set_title('body rate, body axes', loc='left')
-    ax_w.legend(loc='upper right')
+    ax_w.legend(loc='best')
     ax_w.set_xlabel(tlabel)
     figs['attitude'] = fig
 
@@ -335,28 +352,30 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
         ax.set_ylabel(f'$T_{"xyz"[i]}$ [N m]')
         ax.set_title(BODY_AXES[i], loc='left')
     if limit is not None:
-        axs[0].legend(loc='upper right')
+        axs[0].legend(loc='best')
     axs[-1].set_xlabel(tlabel)
     figs['torque'] = fig
 
     limit = _limits3(info['thrust_max_N'])
-    fig, axs = _axes3(plt, 'commanded force, target LVLH frame' + _unlimited(limit, info))
+    # Per ECI axis: the axes the PD force law acts and saturates on (eq 26-27), and the plant too.
+    fig, axs = _axes3(plt, 'commanded force, ECI axes' + _unlimited(limit, info))
+    f_eci = _force_eci(s)
     for i, ax in enumerate(axs):
-        ax.step(t, s.force_N[:, i], where='post', color=colour)
+        ax.step(t, f_eci[:, i], where='post', color=colour)
         _limit_lines(ax, None if limit is None else limit[i], 'thrust limit')
         ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
-        ax.set_title(f'{LVLH_AXES[i]}, LVLH', loc='left')
+        ax.set_title(f'{"XYZ"[i]} ECI', loc='left')
     if limit is not None:
-        axs[0].legend(loc='upper right')
+        axs[0].legend(loc='best')
     axs[-1].set_xlabel(tlabel)
     figs['thrust'] = fig
 
     if info['mass_kg'] and len(s.t_s) > 1:
         t_s = np.asarray(s.t_s, float)
-        f = np.nan_to_num(s.force_N[:-1])              # the final state's answer is never applied
+        f = np.nan_to_num(f_eci[:-1])                  # the final state's answer is never applied
         lim = info['thrust_max_N']
         if lim is not None:
-            f = np.clip(f, -lim, lim)                   # as the plant applies it (GeoPlant.step)
+            f = np.clip(f, -lim, lim)                   # per ECI axis, as GeoPlant.step applies it
         dt = np.diff(t_s)
         dv = np.append(0.0, np.cumsum(np.linalg.norm(f, axis=1) * dt)) / float(info['mass_kg'])
         figs['delta_v'] = _delta_v_figure(plt, t, dv, tlabel, colour, r'$\int |F|/m\,dt$, force applied')

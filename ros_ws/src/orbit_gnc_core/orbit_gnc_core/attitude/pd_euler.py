@@ -79,6 +79,16 @@ class AttitudePdController:
                    sc['chaser']['mass_kg'], case['orbital_rate_thrust_term'],
                    sc['simulation']['euler_warn_deg'])
 
+    @classmethod
+    def from_row(cls, params, euler_warn_deg: float = 85.0) -> 'AttitudePdController':
+        """The law of one GEO kernel parameter row (gains, limit, law, mass, thrust term)."""
+        from ..geo import layout as L
+
+        p = np.asarray(params, float)
+        law = {code: name for name, code in L.ATTITUDE_CODES.items()}[int(p[L.P_ATT_LAW])]
+        return cls(p[L.P_KP_TORQUE], p[L.P_KD_TORQUE], float(p[L.P_TORQUE_MAX]), law,
+                   float(p[L.P_MASS]), bool(p[L.P_WRI_THRUST]), euler_warn_deg)
+
     def command(self, q_body_eci_xyzw, omega_body_rad_s, r_chaser_eci_m, v_chaser_eci_m_s,
                 force_lvlh_N=None, r_target_eci_m=None, v_target_eci_m_s=None) -> AttitudePdOutput:
         """Torque for the attitude q_body_eci (x, y, z, w), body rate omega_BI [rad/s].

@@ -169,10 +169,10 @@ class _Figures:
 
     @staticmethod
     def _log_y(ax):
-        """Decades labelled, minor ticks unlabelled (matplotlib otherwise sizes every minor label)."""
-        from matplotlib.ticker import LogLocator, NullFormatter
+        """Decades labelled, no minor ticks (matplotlib otherwise lays out every minor tick label)."""
+        from matplotlib.ticker import LogLocator, NullLocator
         ax.yaxis.set_major_locator(LogLocator(base=10.0, numticks=8))
-        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_locator(NullLocator())
 
     def _clip_note(self, ax, notes, top=False, right=False):
         if notes:
@@ -493,10 +493,10 @@ class _Figures:
             ax.set_xlabel(tl)
             ax.set_ylabel('wheel momentum h_w [N m s]')
             ax.set_title(f'first {t[-1]:.0f} s' if detail else 'whole horizon')
-            if detail:
-                ax.legend(loc='center right', ncol=2, fontsize=7)
+        handles, labels = axs[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc='lower center', ncol=6, fontsize=7.5)
         fig.suptitle('Fig 18: reaction-wheel momentum per body axis, attitude controlled (lever-arm)')
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.07, 1, 1))
         self.save(fig, 'fig18_wheel_momentum.png',
                   'Fig 18: reaction-wheel momentum per body axis, calm (dashed) and tumbling (solid) start, '
                   'from the conserved total angular momentum (equal to the integrated state at the end to '

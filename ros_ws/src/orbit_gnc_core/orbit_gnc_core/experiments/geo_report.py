@@ -35,6 +35,11 @@ def pd_damping_ratios(sc: dict) -> dict:
     return out
 
 
+def _dv(v):
+    """A delta-v: to the cm/s while it is a manoeuvre's, to 4 figures when a diverged run's runs away."""
+    return speed(v) if v is None or abs(v) < 1e5 else number(v, 4, 'm/s')
+
+
 def _force(v):
     return number(v, 3, 'N')
 
@@ -69,7 +74,7 @@ def render_report(res):
          + duration(res['durations_s']['per_km']) + f"; RK4 step and control period {number(res['dt_s'])} s.", '',
          '## Initial state', '',
          f'rho0 = R_T - R_C = ({rho0}) km in ECI; it is {distance(ini["rho0_minus_printed_m"])} from the '
-         f'printed R_rel0, and |V_rel0| = {speed(ini["v_rel0_norm_m_s"])} (the print\'s "x10^3 km/s" '
+         f'printed R_rel0, and |V_rel0| = {_dv(ini["v_rel0_norm_m_s"])} (the print\'s "x10^3 km/s" '
          'is x10^-3 km/s).', '']
     L += _claims_section(res)
     L += _runs_section(runs)
@@ -124,7 +129,7 @@ def _runs_section(runs):
             base, reading, hold = _split_name(name)
             settle = (duration(r['attitude_settle_time_s']) if r.get('attitude_control') != 'off' else '-')
             rows.append([base.replace(f'__{unit}', ''), reading, hold, duration(r['approach_time_s']),
-                         _force(r['peak_force_N']), speed(r['delta_v_m_s']), distance(r['max_out_of_plane_m']),
+                         _force(r['peak_force_N']), _dv(r['delta_v_m_s']), distance(r['max_out_of_plane_m']),
                          settle, _torque(r['peak_torque_Nm']), number(r['diverged'])])
         if rows:
             L += [f'### {unit} gains', '',
@@ -139,7 +144,7 @@ def _gain_unit_section(res):
     rows = []
     for unit in ('per_m', 'per_km'):
         d = runs[f'decoupled_calm_attctl__none__{unit}']
-        rows.append([unit, _force(d['peak_force_N']), duration(d['approach_time_s']), speed(d['delta_v_m_s']),
+        rows.append([unit, _force(d['peak_force_N']), duration(d['approach_time_s']), _dv(d['delta_v_m_s']),
                      ', '.join(number(z, 3) for z in zeta[f'decoupled_{unit}']),
                      ', '.join(number(z, 3) for z in zeta[f'coupled_{unit}'])])
     span = {u: (min(min(v) for k, v in zeta.items() if k.endswith(u)),
@@ -228,7 +233,7 @@ def _model_choice_tables(runs, dt):
             continue
         rows.append([name, duration(r['approach_time_s']), duration(p['approach_time_s']),
                      distance(r['max_out_of_plane_m']), distance(p['max_out_of_plane_m']),
-                     speed(r['delta_v_m_s']), speed(p['delta_v_m_s']),
+                     _dv(r['delta_v_m_s']), _dv(p['delta_v_m_s']),
                      f"{number(r['diverged'])} / {number(p['diverged'])}"])
     L = ['## Model choices', '',
          '### Orbital-frame rate omega_RI (model.orbital_rate_thrust_term)', '',
@@ -243,8 +248,8 @@ def _model_choice_tables(runs, dt):
         if r.get('control_hold') != 'zoh' or c is None:
             continue
         rows.append([name, duration(r['approach_time_s']), duration(c['approach_time_s']),
-                     _rel(r['approach_time_s'], c['approach_time_s']), speed(r['delta_v_m_s']),
-                     speed(c['delta_v_m_s']), _rel(r['delta_v_m_s'], c['delta_v_m_s'])])
+                     _rel(r['approach_time_s'], c['approach_time_s']), _dv(r['delta_v_m_s']),
+                     _dv(c['delta_v_m_s']), _rel(r['delta_v_m_s'], c['delta_v_m_s'])])
     if rows:
         L += [f'### Control hold: zero-order hold over {number(dt)} s against continuous evaluation (per_m)', '',
               'ZOH is what a flight computer does (the command of t_k held to t_k+1); continuous evaluates '
@@ -276,7 +281,8 @@ def _claims(runs, unit, model, sfx=''):
     # C1
     ta, tc = g('coupled_tumbling', 'attctl', 'approach_time_s'), g('coupled_calm', 'attctl', 'approach_time_s')
     oa, oc = g('coupled_tumbling', 'attctl', 'max_out_of_plane_m'), g('coupled_calm', 'attctl', 'max_out_of_plane_m')
-    measured = (f'approach tumbling {duration(ta)} vs calm {duration(tc)}; max out of plane {distance(oa)} vs '
+    diff = '' if ta is None or tc is None else f' (tumbling {"+" if ta >= tc else "-"}{duration(abs(ta - tc))})'
+    measured = (f'approach tumbling {duration(ta)} vs calm {duration(tc)}{diff}; max out of plane {distance(oa)} vs '
                 f'{distance(oc)} (decoupled {distance(dec("max_out_of_plane_m"))})')
     if g('coupled_tumbling', 'attctl', 'diverged'):
         out['C1'] = (verdict(False), 'the tumbling run diverges instead of approaching later; ' + measured + '.')
@@ -301,9 +307,9 @@ def _claims(runs, unit, model, sfx=''):
     dvt = g('coupled_tumbling', 'attctl', 'delta_v_m_s')
     dvtf = g('coupled_tumbling', 'attfree', 'delta_v_m_s')
     raised = dvc is not None and dvc > dvg * (1 + 1e-4)
-    measured = (f'delta-v decoupled (table 5) {speed(dvd)}, table 6 gains on the uncoupled model {speed(dvg)}, '
-                f'coupled calm {speed(dvc)} / uncontrolled {speed(dvcf)}, coupled tumbling {speed(dvt)} / '
-                f'uncontrolled {speed(dvtf)}; peak |F| decoupled {_force(fd)} vs table 6 gains {_force(fg)}: '
+    measured = (f'delta-v decoupled (table 5) {_dv(dvd)}, table 6 gains on the uncoupled model {_dv(dvg)}, '
+                f'coupled calm {_dv(dvc)} / uncontrolled {_dv(dvcf)}, coupled tumbling {_dv(dvt)} / '
+                f'uncontrolled {_dv(dvtf)}; peak |F| decoupled {_force(fd)} vs table 6 gains {_force(fg)}: '
                 'most of the decoupled/coupled difference is the gain table, not the coupling')
     if tum_div:
         out['C2'] = (verdict(None), 'a tumbling run diverges, so "much more" cannot be measured; from the calm '
@@ -332,4 +338,4 @@ def _claims(runs, unit, model, sfx=''):
 
 
 def _signed_speed(v):
-    return ('+' if v >= 0 else '-') + speed(abs(v))
+    return ('+' if v >= 0 else '-') + _dv(abs(v))

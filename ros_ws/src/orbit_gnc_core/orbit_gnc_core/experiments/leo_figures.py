@@ -39,7 +39,8 @@ DELTA_V_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fu
                 'lqr_saturated')
 QP_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel')
 STATUS_COLOURS = {'solved': 'tab:green', 'soft': 'tab:orange', 'other': 'tab:red'}
-STATUS_LABELS = {'solved': 'step status: QP (LP) solved', 'soft': 'step status: QP infeasible, soft-constraint fallback',
+STATUS_LABELS = {'solved': 'step status: QP (LP) solved',
+                 'soft': 'step status: QP infeasible, soft-constraint fallback',
                  'other': 'step status: other'}
 
 
@@ -463,9 +464,10 @@ def _position_figure(path, title, names, trajectories, results, sc, window_s, ca
                  f'{duration(zoom_to)} (dotted: settle times): '
                  + ', '.join(f'`{n}` {_settle_label(runs[n])}' for n in bounded) + '.')
         if zoom_to < t_end:
-            text += f' From {duration(zoom_to)} to the end of the run ({duration(t_end)}) the largest |error| per axis is ' \
-                + '; '.join(f'`{n}` ' + ', '.join(length(v) for v in _max_abs_after(trajectories[n], zoom_to))
-                            for n in bounded) + '.'
+            tails = [f'`{n}` ' + ', '.join(length(v) for v in _max_abs_after(trajectories[n], zoom_to))
+                     for n in bounded]
+            text += (f' From {duration(zoom_to)} to the end of the run ({duration(t_end)}) the largest |error| per '
+                     'axis (x, y, z) is ' + '; '.join(tails) + '.')
     if diverged:
         text += (' Right: ' + ', '.join(f'`{n}` (final error {distance(runs[n]["final_position_error_m"])})'
                                         for n in diverged)
@@ -641,7 +643,8 @@ def _frontier_figure(path, results):
             ideal = r.get('lp_fuel_bound_note', '').startswith('ideal')
             marker = 'x' if ideal else ('*' if name.startswith('mpc_fuel') else 'o')
             ax.plot(r['settle_time_s'] / st, r['delta_v_m_s'], marker, color=_colour(name, results),
-                    ms=12 if marker == '*' else 7, mec='k' if marker == 'o' else None, mew=0.5 if marker == 'o' else 1.5)
+                    ms=12 if marker == '*' else 7, mec='k' if marker == 'o' else None,
+                    mew=0.5 if marker == 'o' else 1.5)
         ax.set_yscale('log')
         ax.set_xlabel(f'manoeuvre (settle) time [{unit}]')
         ax.set_ylabel('delta-v, sum over axes [m/s]')
@@ -707,7 +710,8 @@ def draw_all(out: Path, traj: dict, results: dict, sc: dict) -> dict:
             ['mpc', 'lqr'], traj, results, sc, window,
             f'Applied thrust per Hill axis in the first {duration(window)}: top the paper\'s MPC (linear), bottom '
             f'the LQR with an ideal actuator on a symmetric log scale (linear inside the thrust limits, '
-            f'logarithmic beyond) so its {number(runs["lqr"]["peak_force_N"])} N peak and the ±{number(_limits_N(sc)[0])} N limits '
+            f'logarithmic beyond) so its {number(runs["lqr"]["peak_force_N"])} N peak and the '
+            f'±{number(_limits_N(sc)[0])} N limits '
             f'(dashed) are both readable.', symlog=('lqr',))
     if 'frontier' in results['bounds']:
         figs['frontier'] = _frontier_figure(out / 'fig_frontier.png', results)

@@ -250,7 +250,8 @@ def claims(results: dict, figures: dict | None = None) -> list[Claim]:
                 holds = 'partly'
         if 'lqr_saturated' in runs:
             r = runs['lqr_saturated']
-            ev += (f"; saturated at 0.2 N (`lqr_saturated`) it {'never settles' if r['settle_time_s'] is None else 'settles at ' + _time(r['settle_time_s'])}"
+            settles = 'never settles' if r['settle_time_s'] is None else 'settles at ' + _time(r['settle_time_s'])
+            ev += (f"; saturated at 0.2 N (`lqr_saturated`) it {settles}"
                    f" and ends {distance(r['final_position_error_m'])} away")
         out.append(Claim(text, holds, ev + ref('fig8', 'fig9') + '; see also the LQR section below.'))
     else:
@@ -266,12 +267,14 @@ def claims(results: dict, figures: dict | None = None) -> list[Claim]:
                           for n in others)
               + f". The LP minimum for the manoeuvre is {speed(b['min_delta_v_m_s'])} (over "
                 f"{_time(b['min_delta_v_horizon_s'])}); for a manoeuvre as long as the MPC's settle time it is "
-                f"{speed(runs['mpc'].get('lp_fuel_bound_m_s'))}, so the MPC uses {_ratio(runs['mpc'].get('fuel_ratio'))} "
+                f"{speed(runs['mpc'].get('lp_fuel_bound_m_s'))}, so the MPC uses "
+                f"{_ratio(runs['mpc'].get('fuel_ratio'))} "
                 'x the least possible')
         if 'mpc_fuel' in runs:
             ev += f", the fuel-optimal MPC {_ratio(runs['mpc_fuel'].get('fuel_ratio'))} x"
         if 'lqr_q_per_km2' in runs and not less['lqr_q_per_km2']:
-            ev += '. Against the LQR with Q read per km^2 (the reading that gives the paper\'s 1 N peak) the MPC uses more'
+            ev += ('. Against the LQR with Q read per km^2 (the reading that gives the paper\'s 1 N peak) the MPC '
+                   'uses more')
         out.append(Claim(text, _count(list(less.values())), ev + ref('delta_v') + '.'))
     else:
         untested(text, 'mpc', 'lqr')
@@ -375,7 +378,8 @@ def _setup(doc, results):
     doc.add('## Setup', '')
     doc.table(['quantity', 'value'], [
         ['reference orbit', f"{distance(p['orbit']['altitude_m'])} altitude, inclination "
-                            f"{number(p['orbit']['inclination_deg'])} deg, eccentricity {number(p['orbit']['eccentricity'])}"],
+                            f"{number(p['orbit']['inclination_deg'])} deg, eccentricity "
+                            f"{number(p['orbit']['eccentricity'])}"],
         ['reference orbit feels', 'J2' if p['reference_model'] == 'j2' else 'point-mass gravity only (Keplerian)'],
         ['spacecraft', f"{number(p['spacecraft']['mass_kg'])} kg, drag area {number(p['spacecraft']['area_m2'])} m^2, "
                        f"cD {number(p['spacecraft']['drag_coefficient'])}"],
@@ -404,7 +408,8 @@ def _bounds_section(doc, results):
     b = results['bounds']
     doc.add('## Physical bounds (LP on the CW model)', '')
     doc.table(['quantity', 'value', 'how'], [
-        ['minimum time to null the initial error', _time(b['min_time_s']), 'bisection on the horizon of a feasibility LP'],
+        ['minimum time to null the initial error', _time(b['min_time_s']),
+         'bisection on the horizon of a feasibility LP'],
         ['minimum delta-v', speed(b['min_delta_v_m_s']),
          f"L1 LP over {_time(b['min_delta_v_horizon_s'])} (twice the minimum time)"],
         ['minimum delta-v at the minimum time', speed(b['min_delta_v_at_min_time_m_s']), 'L1 LP at the minimum time'],
@@ -468,11 +473,13 @@ def _fuel_mpc_section(doc, results):
     t_ratio = fm['settle_time_s'] / b['min_time_s']
     f_ratio = fm.get('fuel_ratio')
     rows = [
-        ['settle time / LP minimum time', f"{number(t_ratio, 4)} ({_time(fm['settle_time_s'])} / {_time(b['min_time_s'])})",
+        ['settle time / LP minimum time',
+         f"{number(t_ratio, 4)} ({_time(fm['settle_time_s'])} / {_time(b['min_time_s'])})",
          f'<= {number(FUEL_MPC_TIME_TARGET)}', 'yes' if t_ratio <= FUEL_MPC_TIME_TARGET else 'no'],
         ['delta-v / LP bound, thrust limits', f"{_ratio(f_ratio)} ({speed(fm['delta_v_m_s'])} / "
                                                f"{speed(fm.get('lp_fuel_bound_m_s'))})",
-         f'<= {number(FUEL_MPC_FUEL_TARGET)}', 'yes' if f_ratio is not None and f_ratio <= FUEL_MPC_FUEL_TARGET else 'no'],
+         f'<= {number(FUEL_MPC_FUEL_TARGET)}',
+         'yes' if f_ratio is not None and f_ratio <= FUEL_MPC_FUEL_TARGET else 'no'],
         ['delta-v / LP bound, also dx >= 0', f"{_ratio(fm.get('fuel_ratio_radial'))} (bound "
                                              f"{speed(fm.get('lp_fuel_bound_radial_m_s'))})", '-', '-'],
         ['lowest dx', length(fm['min_radial_m']), '-', '-'],
@@ -483,7 +490,8 @@ def _fuel_mpc_section(doc, results):
     ]
     if 'mpc' in runs:
         rows.append(["the paper's MPC, for comparison", f"{speed(runs['mpc']['delta_v_m_s'])}, fuel ratio "
-                     f"{_ratio(runs['mpc'].get('fuel_ratio'))}, settles at {_time(runs['mpc']['settle_time_s'])}", '-', '-'])
+                     f"{_ratio(runs['mpc'].get('fuel_ratio'))}, settles at {_time(runs['mpc']['settle_time_s'])}",
+                     '-', '-'])
     doc.table(['quantity', 'measured', 'target (issue 11)', 'met'], rows,
               legend={'measured': 'this run', 'target (issue 11)': 'what the fuel-optimal MPC was built to reach',
                       'met': 'whether the measured value meets the target'}, align='llll')
@@ -511,10 +519,12 @@ def _lqr_section(doc, results):
               [[_time(float(dt)), number(first['q_per_m2'][dt]), number(peak.get(dt)), number(first['q_per_km2'][dt])]
                for dt in ('60', '10', '1')],
               legend={'first command': 'the largest axis of |K x0|, the LQR\'s command from the initial error',
-                      'run peak': 'the largest |F_i| over the run (runs `lqr`, `lqr_dt10`, `lqr_dt1`; - where not run)'})
+                      'run peak': 'the largest |F_i| over the run (runs `lqr`, `lqr_dt10`, `lqr_dt1`; - where not '
+                                  'run)'})
     km, mk = runs.get('lqr_q_per_km2'), runs.get('mpc_q_per_km2')
     doc.add(f"- Read per m^2, the LQR's peak depends on the sample time: {number(peak.get('60'))} N at 60 s, "
-            f"{number(peak.get('10'))} N at 10 s and {number(peak.get('1'))} N at 1 s, two to three orders of magnitude "
+            f"{number(peak.get('10'))} N at 10 s and {number(peak.get('1'))} N at 1 s, two to three orders of "
+            'magnitude '
             'above the paper\'s "about 1 N".')
     if km is not None:
         q = np.asarray(results['parameters']['mpc']['q'], dtype=float).ravel()[0]

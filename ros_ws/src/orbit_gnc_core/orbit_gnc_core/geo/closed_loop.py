@@ -40,8 +40,6 @@ def run_closed_loop_geo(sc: dict, case: dict | None = None, *, duration_s: float
     Through the mission ports (:func:`orbit_gnc_core.loop.control_step` on the GEO plant
     port with the two laws), as the node graph does; ``pos``/``att`` replace the case's laws.
     """
-    from ..loop import control_step
-    from ..missions import get_mission
     from ..missions.geo.laws import GeoAttitudeLaw, GeoPositionLaw
     from ..missions.geo.plant import GeoPlantPort
 
@@ -53,6 +51,34 @@ def run_closed_loop_geo(sc: dict, case: dict | None = None, *, duration_s: float
                                     'max_torque_N_m': limit_si(lim.get('torque_max_Nm'))})
     laws = {'position': GeoPositionLaw(sc, {}, pos or PdForceController.from_scenario(sc, case)),
             'attitude': GeoAttitudeLaw(sc, {}, att or AttitudePdController.from_scenario(sc, case))}
+    return _port_loop(sc, case, plant, laws, n, dt)
+
+
+def run_rows_through_ports(sc: dict, y0, params, *, duration_s: float,
+                           dt_s: float) -> GeoClosedLoopResult:
+    """One batch-kernel case (a PSO particle, a campaign case: state and parameter rows)
+    flown through the mission ports, as :func:`run_closed_loop_geo` flies a scenario case.
+
+    The reference that holds the batch port (``MISSION.batch``) equal to the per-step ports.
+    """
+    from ..attitude.pd_euler import AttitudePdController
+    from ..missions.geo.laws import GeoAttitudeLaw, GeoPositionLaw
+    from ..missions.geo.plant import GeoPlantPort
+    from .scenario import mu_si
+
+    dt = float(dt_s)
+    n = int(round(float(duration_s) / dt))
+    plant = GeoPlantPort.from_rows(y0, params, mu_si(sc))
+    warn = float(sc['simulation']['euler_warn_deg'])
+    laws = {'position': GeoPositionLaw(sc, {}, PdForceController.from_row(params)),
+            'attitude': GeoAttitudeLaw(sc, {}, AttitudePdController.from_row(params, warn))}
+    return _port_loop(sc, None, plant, laws, n, dt)
+
+
+def _port_loop(sc, case, plant, laws, n: int, dt: float) -> GeoClosedLoopResult:
+    from ..loop import control_step
+    from ..missions import get_mission
+
     mission = get_mission('geo')
     states, xs, fs, ts = [plant.plant.state()], [plant.read('relative_state')], [], []
     for _ in range(n):

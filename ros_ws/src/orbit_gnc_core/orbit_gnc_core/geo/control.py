@@ -64,6 +64,15 @@ class PdForceController:
                    limit_si(sc['limits'].get('thrust_max_N')), case['coupling'],
                    sc['chaser']['lever_arm_body_m'])
 
+    @classmethod
+    def from_row(cls, params) -> 'PdForceController':
+        """The law of one kernel parameter row (SI gains, limit, coupling, lever arm), as the
+        batch kernel flies it: a PSO particle or a campaign case through the ports."""
+        p = np.asarray(params, float)
+        coupling = {code: name for name, code in L.COUPLING_CODES.items()}[int(p[L.P_COUPLING])]
+        return cls(p[L.P_KP_FORCE], p[L.P_KD_FORCE], float(p[L.P_THRUST_MAX]), coupling,
+                   p[L.P_LEVER_ARM])
+
     @property
     def needs_attitude(self) -> bool:
         """The lever-arm point moves with the body: the law needs q and omega."""

@@ -24,6 +24,21 @@ from .scenario import limit_si, mu_si
 from .simulation import initial_state, param_row
 
 
+def applied_force_lvlh(force_lvlh_N, r_target_eci_m, v_target_eci_m_s, max_force_N) -> np.ndarray:
+    """The force [N, LVLH] the plant applies for a commanded one: clipped per ECI axis at
+    ``max_force_N`` [N], as the PD force law (eq 26-27, per ECI axis) and the batch kernel do.
+
+    Clipping the LVLH components instead gave another trajectory whenever a limit was reached
+    (1.3 km apart after 600 s on a saturating PSO particle, test_geo_batch_port.py).
+    """
+    f = np.asarray(force_lvlh_N, float)
+    f_eci = lvlh_vector_to_eci(f, r_target_eci_m, v_target_eci_m_s)
+    if np.all(np.abs(f_eci) <= max_force_N):
+        return f.copy()        # within the limits: the command itself, bit for bit
+    f_eci = np.clip(f_eci, -max_force_N, max_force_N)
+    return eci_vector_to_lvlh(f_eci, r_target_eci_m, v_target_eci_m_s)
+
+
 class GeoPlant:
     """One GEO run's state (N_STATE, layout ``S_*``), integrated by fixed RK4 steps.
 
@@ -32,7 +47,9 @@ class GeoPlant:
     y0 : (N_STATE,) kernel state (rho, rho_dot, r_T, v_T ECI; q_body_eci; omega_body; h_wheel)
     params : (P_COLS,) kernel parameter row (inertia, mass, lever arm, coupling code)
     mu_m3_s2 : gravitational parameter [m^3/s^2]
-    max_force_N, max_torque_N_m : per-axis limits [N] (LVLH axes), [N m] (body axes); inf = none
+    max_force_N, max_torque_N_m : per-axis limits [N] (ECI axes: the PD force law acts and
+        saturates per ECI axis, eq 26-27, and so does the batch kernel), [N m] (body axes);
+        inf = none
     """
 
     frame = 'lvlh'
@@ -106,10 +123,13 @@ class GeoPlant:
         return eci_vector_to_lvlh(np.asarray(force_eci_N, float), self.y[L.S_R_T], self.y[L.S_V_T])
 
     def step(self, force_lvlh_N, torque_body_N_m, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """Hold the clipped commands over ``dt_s`` [s]; returns (applied force LVLH, torque body)."""
-        f = np.clip(np.asarray(force_lvlh_N, float), -self.max_force_N, self.max_force_N)
-        tq = np.clip(np.asarray(torque_body_N_m, float), -self.max_torque_N_m, self.max_torque_N_m)
+        """Hold the clipped commands over ``dt_s`` [s]; returns (applied force LVLH, torque body).
+
+        The force is clipped per ECI axis (:func:`applied_force_lvlh`), the torque per body axis.
+        """
+        f = applied_force_lvlh(force_lvlh_N, self.y[L.S_R_T], self.y[L.S_V_T], self.max_force_N)
         f_eci = self.force_lvlh_to_eci(f)
+        tq = np.clip(np.asarray(torque_body_N_m, float), -self.max_torque_N_m, self.max_torque_N_m)
         self.y = K.rk4_step_one(self.y, self.p, f_eci, tq, self.mu_m3_s2, float(dt_s), True)
         self.t_s += float(dt_s)
         self.last_applied_N = f

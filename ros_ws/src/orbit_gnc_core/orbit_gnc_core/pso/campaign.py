@@ -1,4 +1,4 @@
-"""Monte Carlo campaign: N dispersed cases of the GEO approach on the same batch backends.
+"""Monte Carlo campaign: N dispersed cases of the GEO approach, flown on the mission's batch port.
 
 Case k draws its dispersions from ``numpy.random.default_rng(seed_k)`` with
 ``seed_k = SeedSequence(seed).spawn(N)[k].generate_state(1)[0]``; the seeds are saved,
@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..geo.scenario import mu_si
-from ..geo.simulation import initial_state, param_row, simulate_arrays, spec_from_scenario
+from ..geo.simulation import initial_state, param_row, spec_from_scenario
+from ..missions.geo import MISSION
 from ..geo import layout as L
 from ..validation import require_int_range
 
@@ -61,7 +62,7 @@ class CampaignProblem:
                        diverge_radius_m=sim['diverge_radius_m'])
 
     def __call__(self, rows: np.ndarray) -> np.ndarray:
-        _, m, _ = simulate_arrays(rows[:, :L.N_STATE], rows[:, L.N_STATE:], **self.kw)
+        _, m, _ = MISSION.batch.simulate(rows[:, :L.N_STATE], rows[:, L.N_STATE:], **self.kw)
         return m
 
 

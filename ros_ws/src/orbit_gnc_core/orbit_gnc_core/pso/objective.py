@@ -49,7 +49,8 @@ import numpy as np
 
 from ..geo import layout as L
 from ..geo.scenario import GAIN_UNITS, mu_si
-from ..geo.simulation import initial_state, param_row, simulate_arrays, spec_from_scenario
+from ..geo.simulation import initial_state, param_row, spec_from_scenario
+from ..missions.geo import MISSION
 
 GAIN_NAMES = [f'{g}_{a}' for g in ('kp_force', 'kd_force', 'kp_torque', 'kd_torque') for a in 'xyz']
 
@@ -93,7 +94,7 @@ class GainProblem:
     def simulate(self, x: np.ndarray):
         x = np.atleast_2d(x)
         y0 = np.repeat(self.y0[None, :], len(x), axis=0)
-        return simulate_arrays(y0, self.params_for(x), mu=self.mu, dt_s=self.dt_s,
+        return MISSION.batch.simulate(y0, self.params_for(x), mu=self.mu, dt_s=self.dt_s,
                                duration_s=self.duration_s, record_every=10**9,
                                approach_radius_m=self.approach_radius_m,
                                settle_angle_deg=self.settle_angle_deg,

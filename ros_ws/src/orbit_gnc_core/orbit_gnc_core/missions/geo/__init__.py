@@ -10,6 +10,7 @@ defaults of the others.
 """
 from __future__ import annotations
 
+from .batch import GeoBatchPort
 from .laws import GeoAttitudeLaw, GeoPositionLaw
 from .params import case_params, node_case, params_of
 from .plant import COMMANDS, SIGNALS, GeoPlantPort
@@ -21,6 +22,7 @@ class GeoMission:
     name = 'geo'
     signals = SIGNALS     # what its plant publishes
     commands = COMMANDS   # what its plant takes
+    batch = GeoBatchPort()   # PSO and campaigns: many loops at once, equal to the ports
 
     @property
     def schema(self):

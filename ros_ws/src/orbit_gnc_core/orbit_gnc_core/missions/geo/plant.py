@@ -33,6 +33,16 @@ class GeoPlantPort:
         self.plant.max_torque_N_m = np.array(values['max_torque_N_m'])
         self._x = self.plant.relative_state_lvlh()
 
+    @classmethod
+    def from_rows(cls, y0, params, mu_m3_s2: float) -> 'GeoPlantPort':
+        """The plant of one batch-kernel case (state row, parameter row with its limits)."""
+        from ...geo import layout as L
+        port = cls.__new__(cls)
+        p = np.asarray(params, float)
+        port.plant = GeoPlant(y0, p, mu_m3_s2, float(p[L.P_THRUST_MAX]), float(p[L.P_TORQUE_MAX]))
+        port._x = port.plant.relative_state_lvlh()
+        return port
+
     @property
     def t_s(self) -> float:
         return self.plant.t_s

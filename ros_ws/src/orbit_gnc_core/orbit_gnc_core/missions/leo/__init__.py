@@ -25,6 +25,7 @@ class LeoMission:
     name = 'leo'
     signals = SIGNALS + (EXTERNAL_ATTITUDE,)   # what its laws may read
     commands = COMMANDS + (ATTITUDE,)           # what its laws may send (the plant takes thrust)
+    batch = None   # sweeps and experiments loop the per-step ports (loop.control_step)
 
     @property
     def schema(self):
