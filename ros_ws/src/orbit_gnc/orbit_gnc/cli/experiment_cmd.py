@@ -7,8 +7,7 @@ from __future__ import annotations
 
 import importlib
 
-EXPERIMENTS = {'leo': 'LEO orbit correction by MPC (paper 000)',
-               'geo': 'GEO final approach with attitude coupling (paper 001)'}
+from orbit_gnc_core.experiments.api import EXPERIMENTS
 
 
 def register(subparsers) -> None:
