@@ -179,7 +179,8 @@ def simulate_runs(sc: dict, specs: list[RunSpec], *, duration_s: float, dt_s: fl
     dt = float(dt_s if dt_s is not None else sim['dt_s'])
     y0 = np.stack([initial_state(sc, s) for s in specs])
     params = np.stack([param_row(sc, s) for s in specs])
-    y, metrics, rec = simulate_arrays(
+    from ..missions.geo import MISSION   # the mission's batch port (imported late: it imports us)
+    y, metrics, rec = MISSION.batch.simulate(
         y0, params, mu=mu_si(sc), dt_s=dt, duration_s=duration_s, record_every=record_every,
         approach_radius_m=sim['approach_radius_m'], settle_angle_deg=sim['settle_angle_deg'],
         diverge_radius_m=sim['diverge_radius_m'], with_attitude=True,
