@@ -12,6 +12,7 @@ LEO spacecraft (``mission: leo``), Hill axes (``HILL_AXES``):
 - ``position_error``: dx, dy, dz [m] vs time, the +-10 m settle band
   (``orbit_gnc_core.metrics.SETTLE_RADIUS_M``) and the MPC's output bounds
   (``controller.<kind>.output_min_m`` / ``output_max_m``, eq 17) where the scenario has them;
+- ``velocity_error``: the relative velocity per Hill axis [m/s] vs time;
 - ``position_norm``: |dr| [m] on a log scale, the 10 m settle band;
 - ``thrust``: commanded Fx, Fy, Fz [N], the per-axis thrust limit as lines;
 - ``delta_v``: cumulative delta-v [m/s] of the force applied (commands saturated by
@@ -47,7 +48,7 @@ from orbit_gnc.bag.io.bag_reader import Bag
 from orbit_gnc.bag.io.errors import BagError
 
 LVLH_AXES = ('x (radial)', 'y (along-track)', 'z (orbit normal)')   # target LVLH (geo.orbit.lvlh_dcm)
-LEO_FIGURES = ('position_error', 'position_norm', 'thrust', 'delta_v')
+LEO_FIGURES = ('position_error', 'velocity_error', 'position_norm', 'thrust', 'delta_v')
 GEO_FIGURES = ('range', 'relative_position', 'attitude', 'torque', 'thrust', 'delta_v')
 
 
@@ -225,9 +226,19 @@ def leo_figures(plt, s: LeoSeries, info: dict, index: int = 0) -> dict:
     axs[-1].set_xlabel(tlabel)
     figs['position_error'] = fig
 
+    fig, axs = _axes3(plt, 'velocity error, Hill frame')
+    for i, ax in enumerate(axs):
+        ax.plot(t, s.state_x[:, 3 + i], color=colour)
+        ax.set_ylabel(f'$\\Delta \\dot {"xyz"[i]}$ [m/s]')
+        ax.set_title(HILL_AXES[i], loc='left')
+    axs[-1].set_xlabel(tlabel)
+    figs['velocity_error'] = fig
+
     fig, ax = plt.subplots(figsize=(6.4, 3.0))
     norm = np.linalg.norm(s.state_x[:, :3], axis=1)
-    ax.semilogy(t, np.maximum(norm, 1e-6), color=colour, label='$|\\Delta r|$')
+    # Exact zeros (the start of a run at the reference) are left out, not floored: a floor
+    # draws flat lines that are not in the data.
+    ax.semilogy(t, np.where(norm > 0, norm, np.nan), color=colour, label='$|\\Delta r|$')
     ax.axhspan(_band_floor(norm, band, 1e-6), band, **BAND_STYLE,
                label=f'settled: below {band:g} m')
     ax.set_xlabel(tlabel)

@@ -218,6 +218,46 @@ def _drift_figure(path, name, traj, results):
                             f'{distance(final)}.')
 
 
+def _velocity_figure(path, names, trajectories, results, window_s):
+    """Velocity error per Hill axis: the manoeuvre window, linear (left); the whole run, |.| on a
+    log scale (right: the station-keeping residual is orders of magnitude below the manoeuvre)."""
+    t_end = max(_t_end(trajectories[n]) for n in names)
+    fig, axes = _fig(3, 2, figsize=(11, 7), sharex='col')
+    peak = max(float(np.max(np.abs(np.asarray(trajectories[n].x_hill)[:, 3:6]))) for n in names)
+    scale, unit = (1e-3, 'mm/s') if peak < 0.1 else (1.0, 'm/s')
+    for col, t1 in enumerate((window_s, t_end)):
+        st, tu = time_axis(t1)
+        logs = []
+        for name in names:
+            traj = trajectories[name]
+            keep = _mask(traj.t_s, 0.0, t1)
+            vel = np.asarray(traj.x_hill)[keep, 3:6]
+            for i in range(3):
+                ax = axes[i][col]
+                if col == 0:
+                    ax.plot(traj.t_s[keep] / st, vel[:, i] / scale, color=_colour(name, results),
+                            label=name if i == 0 else None)
+                else:
+                    v = _positive(np.abs(vel[:, i]))
+                    logs.append(v)
+                    ax.semilogy(traj.t_s[keep] / st, v, color=_colour(name, results))
+        for i in range(3):
+            axes[i][0].set_ylabel(f'd{AXES[i].split()[0]} rate [{unit}]')
+            axes[i][1].set_ylabel('|error| [m/s]')
+            if col == 1:
+                _log_limits(axes[i][1], logs)
+        axes[-1][col].set_xlabel(f'time [{tu}]')
+    axes[0][0].set_title('manoeuvre window', loc='left')
+    axes[0][1].set_title('whole run, |velocity error| (log)', loc='left')
+    axes[0][0].legend(loc='best')
+    fig.suptitle('Velocity error per Hill axis')
+    finals = ', '.join(f'`{n}` {number(np.linalg.norm(np.asarray(trajectories[n].x_hill)[-1, 3:6]), 3, "m/s")}'
+                       for n in names)
+    return _save(fig, path, f'Velocity error per Hill axis (x radial, y along-track, z normal) in the first '
+                            f'{duration(window_s)} (left, linear) and over the whole run (right, magnitude on '
+                            f'a log scale); final |velocity error|: {finals}.')
+
+
 def _thrust_detail_figure(path, name, traj, results, sc, window_s):
     """Fig 5: one run's applied thrust per Hill axis. Left: the manoeuvre window with the thrust
     limits; right: the rest of the run (station keeping), on a scale of its own."""
@@ -687,6 +727,8 @@ def draw_all(out: Path, traj: dict, results: dict, sc: dict) -> dict:
                                         f"{_horizon_label('mpc', runs['mpc'])}: position error per Hill axis", ['mpc'],
                                         traj, results, sc, window, 'The paper\'s MPC (60 s steps).')
         figs['fig5'] = _thrust_detail_figure(out / 'fig5_mpc_force.png', 'mpc', traj['mpc'], results, sc, window)
+        vel = [n for n in ('mpc', 'mpc_fuel') if have(n)]   # the 0.2 N controllers (LQR: fig 8)
+        figs['velocity'] = _velocity_figure(out / 'fig_velocity_error.png', vel, traj, results, window)
     horizons = [k for k in runs if k in traj and (k == 'mpc' or k.startswith('mpc_np'))]
     if len(horizons) > 1:
         figs['fig6'] = _norm_figure(out / 'fig6_horizon_position.png', 'Horizon sweep: |position error|',
