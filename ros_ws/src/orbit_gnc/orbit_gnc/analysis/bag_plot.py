@@ -105,6 +105,25 @@ def _save_all(figs: dict, folder: Path) -> list[Path]:
 
 
 # ------------------------------------------------------------------------------ scenario facts
+def _command_figure(plt, t, values, info, limit_key, title, axis_titles, what, colour, tlabel):
+    """A command per axis (step, held over the control step) with its limit lines.
+
+    ``what``: (symbol, unit, limit name), e.g. ('F', 'N', 'thrust limit').
+    """
+    symbol, unit, limit_name = what
+    limit = _limits3(info[limit_key])
+    fig, axs = _axes3(plt, title + _unlimited(limit, info))
+    for i, ax in enumerate(axs):
+        ax.step(t, values[:, i], where='post', color=colour)
+        _limit_lines(ax, None if limit is None else limit[i], limit_name)
+        ax.set_ylabel(f'${symbol}_{"xyz"[i]}$ [{unit}]')
+        ax.set_title(axis_titles[i], loc='left')
+    if limit is not None:
+        axs[0].legend(loc='best')
+    axs[-1].set_xlabel(tlabel)
+    return fig
+
+
 def _force_eci(s) -> np.ndarray:
     """(N, 3) commanded force [N] of a GeoSeries in ECI axes (NaN where none was recorded)."""
     from orbit_gnc_core.geo.orbit import lvlh_vector_to_eci
@@ -247,17 +266,8 @@ def leo_figures(plt, s: LeoSeries, info: dict, index: int = 0) -> dict:
     ax.legend(loc='best')
     figs['position_norm'] = fig
 
-    limit = _limits3(info['thrust_max_N'])
-    fig, axs = _axes3(plt, 'commanded thrust, Hill frame' + _unlimited(limit, info))
-    for i, ax in enumerate(axs):
-        ax.step(tu, s.u_hill_N[:, i], where='post', color=colour)
-        _limit_lines(ax, None if limit is None else limit[i], 'thrust limit')
-        ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
-        ax.set_title(HILL_AXES[i], loc='left')
-    if limit is not None:
-        axs[0].legend(loc='best')
-    axs[-1].set_xlabel(tlabel)
-    figs['thrust'] = fig
+    figs['thrust'] = _command_figure(plt, tu, s.u_hill_N, info, 'thrust_max_N', 'commanded thrust, Hill frame',
+                                     HILL_AXES, ('F', 'N', 'thrust limit'), colour, tlabel)
 
     if info['mass_kg']:
         from orbit_gnc_core.saturation import saturate_thrust
@@ -317,7 +327,7 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
 
     fig, ax = plt.subplots(figsize=(6.4, 3.0))
     rng = s.range_m
-    ax.semilogy(t, np.maximum(rng, 1e-6), color=colour, label=r'$|\rho|$')
+    ax.semilogy(t, np.where(rng > 0, rng, np.nan), color=colour, label=r'$|\rho|$')
     radius = info['approach_radius_m']
     if radius:
         ax.axhspan(_band_floor(rng, radius, 1e-6), float(radius), **BAND_STYLE,
@@ -339,7 +349,7 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
     fig, (ax_a, ax_w) = plt.subplots(2, 1, figsize=(6.4, 5.0), sharex=True, layout='constrained')
     fig.suptitle('attitude')
     alpha = np.degrees(geo_attitude_error_rad(s, info['params']))
-    ax_a.semilogy(t, np.maximum(alpha, 1e-9), color=colour, label=r'$\alpha$')
+    ax_a.semilogy(t, np.where(alpha > 0, alpha, np.nan), color=colour, label=r'$\alpha$')   # no floor
     settle = info['settle_angle_deg']
     if settle:
         ax_a.axhspan(_band_floor(alpha, settle, 1e-9), float(settle), **BAND_STYLE,
@@ -355,31 +365,13 @@ def geo_figures(plt, s: GeoSeries, info: dict, index: int = 0) -> dict:
     ax_w.set_xlabel(tlabel)
     figs['attitude'] = fig
 
-    limit = _limits3(info['torque_max_N_m'])
-    fig, axs = _axes3(plt, 'commanded torque, body axes' + _unlimited(limit, info))
-    for i, ax in enumerate(axs):
-        ax.step(t, s.torque_Nm[:, i], where='post', color=colour)
-        _limit_lines(ax, None if limit is None else limit[i], 'torque limit')
-        ax.set_ylabel(f'$T_{"xyz"[i]}$ [N m]')
-        ax.set_title(BODY_AXES[i], loc='left')
-    if limit is not None:
-        axs[0].legend(loc='best')
-    axs[-1].set_xlabel(tlabel)
-    figs['torque'] = fig
+    figs['torque'] = _command_figure(plt, t, s.torque_Nm, info, 'torque_max_N_m', 'commanded torque, body axes',
+                                     BODY_AXES, ('T', 'N m', 'torque limit'), colour, tlabel)
 
-    limit = _limits3(info['thrust_max_N'])
     # Per ECI axis: the axes the PD force law acts and saturates on (eq 26-27), and the plant too.
-    fig, axs = _axes3(plt, 'commanded force, ECI axes' + _unlimited(limit, info))
     f_eci = _force_eci(s)
-    for i, ax in enumerate(axs):
-        ax.step(t, f_eci[:, i], where='post', color=colour)
-        _limit_lines(ax, None if limit is None else limit[i], 'thrust limit')
-        ax.set_ylabel(f'$F_{"xyz"[i]}$ [N]')
-        ax.set_title(f'{"XYZ"[i]} ECI', loc='left')
-    if limit is not None:
-        axs[0].legend(loc='best')
-    axs[-1].set_xlabel(tlabel)
-    figs['thrust'] = fig
+    figs['thrust'] = _command_figure(plt, t, f_eci, info, 'thrust_max_N', 'commanded force, ECI axes',
+                                     ('X ECI', 'Y ECI', 'Z ECI'), ('F', 'N', 'thrust limit'), colour, tlabel)
 
     if info['mass_kg'] and len(s.t_s) > 1:
         t_s = np.asarray(s.t_s, float)
