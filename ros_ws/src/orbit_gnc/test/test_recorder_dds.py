@@ -187,3 +187,23 @@ def test_play_clock_publishes_sim_time(recorded, tmp_path):
     stamps = [s.sec * 1_000_000_000 + s.nanosec for s in stamps]
     assert min(stamps) <= ns[0] and ns[-1] == max(stamps)
     assert ns[-1] < a.start_ns
+
+
+def test_play_shows_progress_on_a_terminal_only(recorded):
+    """A progress bar on stderr when it is a terminal (here: ``script``'s pty), none with
+    --quiet or when stderr is a pipe."""
+    import shlex
+    import shutil
+    bag_a, _, _ = recorded
+    env = _env()
+    cmd = cli_cmd('bag', 'play', str(bag_a), '--rate', '20', '--wait', '0')
+    piped = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert piped.returncode == 0 and 'play:' not in piped.stderr
+    if shutil.which('script') is None:
+        pytest.skip('no `script` to give the player a terminal')
+    for quiet in (False, True):
+        line = shlex.join(cmd + (['--quiet'] if quiet else []))
+        tty = subprocess.run(['script', '-qec', line, '/dev/null'], env=env, capture_output=True,
+                             text=True, timeout=120)
+        assert tty.returncode == 0, tty.stdout
+        assert ('play:' in tty.stdout) is not quiet and ('msg' in tty.stdout) is not quiet

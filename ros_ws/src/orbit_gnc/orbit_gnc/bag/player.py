@@ -108,6 +108,8 @@ class PlayOptions:
         Also serve the replay to Foxglove on this WebSocket port (None: no).
     foxglove_host : str
         Address the Foxglove server listens on.
+    progress : bool
+        Show a progress bar on stderr: steps (lockstep) or messages played (timed).
     """
 
     rate: float = 1.0
@@ -123,6 +125,7 @@ class PlayOptions:
     resend_period_s: float = 0.5
     foxglove_port: int | None = None
     foxglove_host: str = '127.0.0.1'
+    progress: bool = False      # a tqdm bar on stderr (the CLI: when it is a terminal)
 
 
 @dataclass
@@ -233,6 +236,18 @@ def _is_step_topic(name: str, type_name: str) -> bool:
 
 
 
+def _progress_bar(bag: Bag, session, opts: PlayOptions):
+    """A tqdm bar on stderr over the steps (lockstep) or the messages played (timed); None if off."""
+    if not opts.progress:
+        return None
+    from tqdm import tqdm
+    if opts.lockstep:   # run_lockstep sets the total once it has grouped the steps
+        total, unit = None, 'step'
+    else:
+        total, unit = sum(bag.topics[n].count for n in session.pubs if n in bag.topics), 'msg'
+    return tqdm(total=total, unit=unit, desc='play', file=sys.stderr, leave=False, dynamic_ncols=True)
+
+
 def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
     """Publish the bag (timed or lockstep); return what was delivered and answered.
 
@@ -294,13 +309,18 @@ def play(bag: Bag, opts: PlayOptions, log=print) -> PlayReport:
             session.watch(name)
         session.wait_for_graph(required=bool(opts.answer_topics))
         t0 = time.monotonic()
-        if opts.lockstep:
-            session.run_lockstep()
-        else:
-            while True:
-                session.run_timed()
-                if not opts.loop or not rclpy.ok():
-                    break
+        session.bar = _progress_bar(bag, session, opts)
+        try:
+            if opts.lockstep:
+                session.run_lockstep()
+            else:
+                while True:
+                    session.run_timed()
+                    if not opts.loop or not rclpy.ok():
+                        break
+        finally:
+            if session.bar is not None:
+                session.bar.close()
         report.wall_s = time.monotonic() - t0
         if report.steps and report.wall_s > 0:
             report.steps_per_s = report.steps / report.wall_s
@@ -355,6 +375,7 @@ class _Session:
         self.step_stamps: list[int] = []   # stamps of the played steps, in order
         self.waiting_ns: int | None = None
         self.view = None                   # orbit_gnc.foxglove.server.LiveView (or None)
+        self.bar = None                    # tqdm progress bar (PlayOptions.progress)
 
     # -- answers ---------------------------------------------------------------
     def watch(self, topic: str) -> None:
@@ -501,11 +522,15 @@ class _Session:
         steps = self._steps()
         if not steps:
             raise BagError('lockstep: no per-step (stamped) message to play')
+        if self.bar is not None:
+            self.bar.reset(total=len(steps))
         rep = self.report
         for k, (stamp, msgs) in enumerate(steps):
             if not rclpy.ok():
                 break
             self.step_stamps.append(stamp)
+            if self.bar is not None:
+                self.bar.update(1)
             if k == 0 and self.answers:
                 ok = self._handshake(stamp, msgs)
             else:
@@ -597,6 +622,8 @@ class _Session:
             if m.topic in clock_only:
                 continue
             self.publish(m.topic, self.pubs[m.topic], m.data)
+            if self.bar is not None:
+                self.bar.update(1)
             if self.answers and _is_step_topic(m.topic, m.type_name):
                 if stamp not in seen:
                     seen.add(stamp)

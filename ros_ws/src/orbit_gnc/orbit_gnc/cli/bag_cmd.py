@@ -43,7 +43,8 @@ def _play(args) -> int:
                        clock_hz=args.clock if args.clock is not None else 100.0,
                        wait_s=args.wait, lockstep=args.lockstep, step_timeout_s=args.step_timeout,
                        compare=args.compare or args.tolerance is not None,
-                       answer_topics=args.answer_topics or None, foxglove_port=port)
+                       answer_topics=args.answer_topics or None, foxglove_port=port,
+                       progress=sys.stderr.isatty() and not args.quiet)
     rep = play(_open(args.bag), opts)
     if args.json:
         print(json.dumps(rep.to_dict(), indent=2, sort_keys=True))
@@ -183,6 +184,8 @@ def register(subparsers) -> None:
                     help='only these topics (default: all; with --lockstep/--compare all but the '
                          'answer topics)')
     sp.add_argument('--loop', action='store_true', help='repeat until Ctrl-C (timed mode only)')
+    sp.add_argument('--quiet', action='store_true',
+                    help='no progress bar (shown on stderr only when it is a terminal)')
     sp.add_argument('--clock', type=float, nargs='?', const=100.0, default=None, metavar='HZ',
                     help='publish /clock in simulated time (the headers\' time base): timed mode, '
                          'the latest header stamp played, at each new stamp and at HZ (default '
