@@ -3,6 +3,7 @@ the real-time step-period jitter at 1x and 10x, and (``--trace``) where one
 lockstep step's time goes.
 
 Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--repeat K] [--trace] [--profile]
+      .venv/bin/python bench/bench_graph.py --recorder-pairs 3 --steps 5000   (the record's cost alone)
       .venv/bin/python bench/bench_graph.py --only-trace      (the breakdown alone)
 
 Rows:
@@ -117,6 +118,25 @@ def _bare_round_trips() -> float | None:
     return ping_pong(raw=True, n=3000)
 
 
+def print_recorder_pairs(pairs: int, steps: int) -> None:
+    """Lockstep steps/s of leo_mpc without and with the MCAP recorder, run in interleaved pairs
+    (the machine's speed drifts: a pair is measured within seconds)."""
+    print(f'leo_mpc lockstep, {steps} steps per run: without / with the recorder on every topic')
+    head = f"{'pair':>5}{'without':>12}{'with bag':>12}{'ratio':>8}"
+    print(head + '\n' + '-' * len(head))
+    ratios = []
+    for k in range(pairs):
+        a = graph_steps_per_s('leo_mpc', {}, steps, 'events')
+        b = graph_steps_per_s('leo_mpc', {}, steps, 'events', bag=True)
+        if not a or not b:
+            print(f'{k + 1:>5}  failed')
+            continue
+        ratios.append(a / b)
+        print(f'{k + 1:>5}{a:>12.0f}{b:>12.0f}{a / b:>8.2f}', flush=True)
+    if ratios:
+        print(f'ratio median {np.median(ratios):.2f} (min {min(ratios):.2f}, max {max(ratios):.2f})')
+
+
 def repeated(run, n: int) -> list[float]:
     """``n`` results of ``run()`` (failed runs left out)."""
     return [r for r in (run() for _ in range(n)) if r]
@@ -138,9 +158,15 @@ def main(argv=None) -> int:
     ap.add_argument('--only-trace', action='store_true', help='the --trace table alone')
     ap.add_argument('--repeat', type=int, default=3, help='runs per DDS cell (the machine is noisy)')
     ap.add_argument('--no-recorder', action='store_true')
+    ap.add_argument('--recorder-pairs', type=int, default=0, metavar='N',
+                    help='only the cost of the record: N interleaved pairs of leo_mpc runs without / '
+                         'with the recorder, and the ratio of each pair (issue 9: within 1.2)')
     args = ap.parse_args(argv)
     if args.only_trace:
         print_trace(args.steps)
+        return 0
+    if args.recorder_pairs:
+        print_recorder_pairs(args.recorder_pairs, args.steps)
         return 0
 
     floor = repeated(lambda: _bare_round_trips(), args.repeat)
