@@ -69,7 +69,7 @@ def params_of(role: str, sc: dict, case: dict) -> list[ParamSpec]:
     if role == 'plant':
         return [
             ParamSpec('max_force_N', [_limit(lim.get('thrust_max_N'))] * 3,
-                      'per-axis thrust limit applied by the plant [N], LVLH axes (inf: none)',
+                      'per-axis thrust limit applied by the plant [N], ECI axes as the PD law (inf: none)',
                       lo=0.0, length=3),
             ParamSpec('max_torque_N_m', [_limit(lim.get('torque_max_Nm'))] * 3,
                       'per-axis torque limit applied by the plant [N m], body axes (inf: none)',
