@@ -63,6 +63,6 @@ def test_replayed_graph_states_drive_controller_to_recorded_commands(graph_bag, 
     import os
     recorded = extract_leo_series(open_bag(graph_bag))
     stamps = [int(round(t * 1e9)) for t in recorded.t_s]
-    replayed = replay_until_complete(graph_bag, tmp_path, stamps, 1 + (os.getpid() + 61) % 100, rate=None)
+    replayed = replay_until_complete(graph_bag, tmp_path, stamps, None, rate=None)
     assert set(stamps) <= set(replayed)
     assert np.array_equal(np.array([replayed[k] for k in stamps]), recorded.u_hill_N)

@@ -11,7 +11,6 @@ answers is counted as ``states_skipped``: see test_replay_lossless.py).
 """
 from __future__ import annotations
 
-import os
 
 import numpy as np
 import pytest
@@ -32,7 +31,7 @@ def test_replayed_states_reproduce_recorded_commands(tmp_path):
     stamps = [int(round(t * 1e9)) for t in recorded.t_s]
     # 1 ms recorded spacing / rate 0.05 = 20 ms per state: the node keeps up.
     got = replay_states_through_controller(tmp_path / 'recorded', tmp_path / 'replayed',
-                                           1 + (os.getpid() + 37) % 100, rate=0.05)
+                                           None, rate=0.05)   # None: a leased domain
     assert set(stamps) <= set(got), f'{len(set(stamps) - set(got))} states unanswered'
     replayed = np.array([got[k] for k in stamps])
     assert np.array_equal(replayed, recorded.u_hill_N)

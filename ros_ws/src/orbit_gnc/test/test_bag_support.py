@@ -21,14 +21,25 @@ HERE = Path(__file__).resolve().parent
 PYTHON = sys.executable
 
 
+_LEASES: list = []   # domain leases held until the test process exits
+
+
 def ros_env(domain_id: int | None = None) -> dict[str, str]:
     """Environment with a private DDS domain and localhost-only discovery.
 
-    Domains stay in 1..100: Fast DDS ports of higher ids reach into the
-    ephemeral port range on Linux.
+    Without ``domain_id``, a domain is leased (``orbit_gnc.graph.domain``: a lock file and a
+    free port, the launcher's own picker) and held until the test process exits, so no other
+    graph on the machine (another test run beside this one, a launch) shares it. A domain
+    derived from the pid once did: a concurrent run's formation bag recorded this module's
+    test topics, and its verify reported them empty.
     """
+    if domain_id is None:
+        from orbit_gnc.graph.domain import pick_free_domain_id
+        lease = pick_free_domain_id()
+        _LEASES.append(lease)
+        domain_id = lease.domain_id
     env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 100)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_LOCALHOST_ONLY', None)
     env['PYTHONUNBUFFERED'] = '1'
@@ -100,7 +111,7 @@ def mpc_node_cmd(*params: str) -> list[str]:
     return base + args
 
 
-def replay_states_through_controller(bag: Path, out: Path, domain_id: int, rate: float | None,
+def replay_states_through_controller(bag: Path, out: Path, domain_id: int | None, rate: float | None,
                                      scenario: str = 'leo_lqr', controller: str = 'lqr') -> dict:
     """Play a bag's /orbit/relative_state into a fresh orbit_mpc_node, record its commands.
 

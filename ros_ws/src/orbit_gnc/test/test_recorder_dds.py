@@ -1,14 +1,12 @@
 """mcap_recorder_node over real DDS: record, SIGINT/SIGTERM/SIGKILL, replay.
 
-Each test uses its own ROS_DOMAIN_ID (from the pid and a counter) with
+Each test uses its own leased ROS_DOMAIN_ID (test_bag_support.ros_env) with
 localhost-only discovery, and waits on discovery (the publisher starts only
 once the recorder matched every topic) instead of fixed sleeps.
 """
 from __future__ import annotations
 
-import itertools
 import json
-import os
 import signal
 import subprocess
 import time
@@ -24,12 +22,11 @@ from test_bag_offline import read_all_readers
 from test_bag_support import cli_cmd, publisher_cmd, recorder_cmd, ros_env, stop
 
 pytestmark = pytest.mark.ros
-_DOMAINS = itertools.count()
 ONLY_TEST_TOPICS = 'topic_regex:=^/(orbit/|clock$|diagnostics$)'
 
 
 def _env() -> dict[str, str]:
-    return ros_env(1 + (os.getpid() * 7 + next(_DOMAINS)) % 100)
+    return ros_env()   # a leased domain of its own (test_bag_support.ros_env)
 
 
 def _publish(env, count: int, rate_hz: float, *extra: str, timeout_s: float = 120) -> dict:
