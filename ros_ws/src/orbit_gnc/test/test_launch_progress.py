@@ -9,6 +9,9 @@ import pytest
 from orbit_gnc.graph.testing import bin_path
 
 ARGS = ['launch', 'leo_lqr', '--rate', '2000', '--duration', '9000']
+# Real time (the bar follows the simulated clock at the wall rate): on a loaded machine the
+# plant may coast a step whose command came late, and the run ends degraded (3), not failed.
+COMPLETED = (0, 3)
 
 
 def _run_on_pty(args) -> tuple[int, str]:
@@ -36,9 +39,9 @@ def _run_on_pty(args) -> tuple[int, str]:
 @pytest.mark.ros
 def test_progress_bar_on_a_terminal_only():
     rc, out = _run_on_pty(ARGS)
-    assert rc == 0, out
+    assert rc in COMPLETED, out
     assert 'simulated:' in out and '/9000' in out and 'sim s' in out
     rc, out = _run_on_pty([*ARGS, '--quiet'])
-    assert rc == 0 and 'simulated:' not in out, out
+    assert rc in COMPLETED and 'simulated:' not in out, out
     piped = subprocess.run([bin_path('orbit-gnc'), *ARGS], capture_output=True, text=True, timeout=300)
-    assert piped.returncode == 0 and 'simulated:' not in piped.stderr + piped.stdout
+    assert piped.returncode in COMPLETED and 'simulated:' not in piped.stderr + piped.stdout
