@@ -3,7 +3,8 @@ the real-time step-period jitter at 1x and 10x, and (``--trace``) where one
 lockstep step's time goes.
 
 Run:  .venv/bin/python bench/bench_graph.py [--steps N] [--repeat K] [--trace] [--profile]
-      .venv/bin/python bench/bench_graph.py --recorder-pairs 3 --steps 5000   (the record's cost alone)
+      .venv/bin/python bench/bench_graph.py --recorder-pairs 3 --steps 5000   (the record's cost alone:
+                                   the recorder as a process and composed into the plant's process)
       .venv/bin/python bench/bench_graph.py --only-trace      (the breakdown alone)
 
 Rows:
@@ -12,7 +13,8 @@ Rows:
 - ``*_fast_plant``: one RK4 substep per control step, to show how much of a
   step is physics and how much is the graph's own cost.
 Columns: in-process ``run_closed_loop``; DDS with EventsExecutor (default);
-DDS with SingleThreadedExecutor; DDS with the MCAP recorder on every topic.
+DDS with SingleThreadedExecutor; DDS with the MCAP recorder on every topic, as a
+process of its own and composed into the plant's process (``--record-composed``).
 Each DDS cell is the median (min-max) of ``--repeat`` runs: on this 2-core VM
 identical runs differ by up to 25 %. Steps/s over DDS count only the stepping
 (plant's wall time from its first state to its last step: the first round trip
@@ -50,7 +52,7 @@ def in_process_steps_per_s(scenario: str, overrides: dict, steps: int) -> float:
 
 def graph_steps_per_s(scenario: str, overrides: dict, steps: int, executor: str = 'events',
                       bag: bool = False, profile_dir: str | None = None,
-                      trace_dir: str | None = None) -> float | None:
+                      trace_dir: str | None = None, composed: bool = False) -> float | None:
     from orbit_gnc_core.scenario import load_scenario
 
     dt = load_scenario(scenario, overrides)['simulation']['control_dt_s']
@@ -63,7 +65,8 @@ def graph_steps_per_s(scenario: str, overrides: dict, steps: int, executor: str 
         with tempfile.TemporaryDirectory() as tmp:
             res = run_graph(RunOptions(scenario, dt * steps, overrides=overrides, timeout_s=600,
                                        bag=str(Path(tmp) / 'bag') if bag else None,
-                                       plant_params={'diagnostics_period_s': 5.0}))
+                                       plant_params={'diagnostics_period_s': 5.0},
+                                       record_composed=composed))
             if res.result is None or res.returncode != 0:
                 return None
             return res.result['steps'] / res.result['stepping_wall_s']
@@ -119,22 +122,27 @@ def _bare_round_trips() -> float | None:
 
 
 def print_recorder_pairs(pairs: int, steps: int) -> None:
-    """Lockstep steps/s of leo_mpc without and with the MCAP recorder, run in interleaved pairs
-    (the machine's speed drifts: a pair is measured within seconds)."""
-    print(f'leo_mpc lockstep, {steps} steps per run: without / with the recorder on every topic')
-    head = f"{'pair':>5}{'without':>12}{'with bag':>12}{'ratio':>8}"
+    """Lockstep steps/s of leo_mpc without the recorder, with it as a process of its own, and
+    with it composed into the plant's process, run in interleaved triples (the machine's speed
+    drifts: a triple is measured within a minute). Ratio = without / with."""
+    print(f'leo_mpc lockstep, {steps} steps per run: without / with the recorder on every topic '
+          f'(its own process; composed into the plant process, --record-composed)')
+    head = f"{'run':>4}{'without':>10}{'process':>10}{'composed':>10}{'ratio process':>15}{'ratio composed':>16}"
     print(head + '\n' + '-' * len(head))
-    ratios = []
+    ratios: dict = {'process': [], 'composed': []}
     for k in range(pairs):
         a = graph_steps_per_s('leo_mpc', {}, steps, 'events')
         b = graph_steps_per_s('leo_mpc', {}, steps, 'events', bag=True)
-        if not a or not b:
-            print(f'{k + 1:>5}  failed')
+        c = graph_steps_per_s('leo_mpc', {}, steps, 'events', bag=True, composed=True)
+        if not (a and b and c):
+            print(f'{k + 1:>4}  failed ({a}, {b}, {c})')
             continue
-        ratios.append(a / b)
-        print(f'{k + 1:>5}{a:>12.0f}{b:>12.0f}{a / b:>8.2f}', flush=True)
-    if ratios:
-        print(f'ratio median {np.median(ratios):.2f} (min {min(ratios):.2f}, max {max(ratios):.2f})')
+        ratios['process'].append(a / b)
+        ratios['composed'].append(a / c)
+        print(f'{k + 1:>4}{a:>10.0f}{b:>10.0f}{c:>10.0f}{a / b:>15.2f}{a / c:>16.2f}', flush=True)
+    for mode, r in ratios.items():
+        if r:
+            print(f'ratio {mode}: median {np.median(r):.2f} (min {min(r):.2f}, max {max(r):.2f})')
 
 
 def repeated(run, n: int) -> list[float]:
@@ -159,8 +167,9 @@ def main(argv=None) -> int:
     ap.add_argument('--repeat', type=int, default=3, help='runs per DDS cell (the machine is noisy)')
     ap.add_argument('--no-recorder', action='store_true')
     ap.add_argument('--recorder-pairs', type=int, default=0, metavar='N',
-                    help='only the cost of the record: N interleaved pairs of leo_mpc runs without / '
-                         'with the recorder, and the ratio of each pair (issue 9: within 1.2)')
+                    help='only the cost of the record: N interleaved triples of leo_mpc runs without '
+                         'the recorder / with it as a process / composed into the plant, and the '
+                         'ratios (issue 9: within 1.2)')
     args = ap.parse_args(argv)
     if args.only_trace:
         print_trace(args.steps)
@@ -178,14 +187,18 @@ def main(argv=None) -> int:
             ('leo_mpc_fast_plant', 'leo_mpc', fast), ('leo_lqr_fast_plant', 'leo_lqr', fast)]
     print(f'lockstep, {args.steps} steps per run (steps/s; DDS: stepping only; '
           f'median (min-max) of {args.repeat} runs)')
-    head = f"{'scenario':<20}{'in-process':>12}{'DDS events':>20}{'DDS single':>20}{'DDS+bag':>20}"
+    head = (f"{'scenario':<20}{'in-process':>12}{'DDS events':>20}{'DDS single':>20}{'DDS+bag':>20}"
+            f"{'DDS+bag composed':>20}")
     print(head + '\n' + '-' * len(head))
     for label, name, ov in rows:
         cells = [in_process_steps_per_s(name, ov, args.steps),
                  repeated(lambda: graph_steps_per_s(name, ov, args.steps, 'events'), args.repeat),
                  repeated(lambda: graph_steps_per_s(name, ov, args.steps, 'single'), args.repeat),
                  None if args.no_recorder else repeated(
-                     lambda: graph_steps_per_s(name, ov, args.steps, 'events', bag=True), args.repeat)]
+                     lambda: graph_steps_per_s(name, ov, args.steps, 'events', bag=True), args.repeat),
+                 None if args.no_recorder else repeated(
+                     lambda: graph_steps_per_s(name, ov, args.steps, 'events', bag=True, composed=True),
+                     args.repeat)]
         print(f'{label:<20}{cells[0]:>12.0f}' + ''.join(f'{fmt_runs(c):>20}' for c in cells[1:]), flush=True)
 
     print('\nreal time, leo_lqr at 0.1 s control step (step period of the plant timer)')

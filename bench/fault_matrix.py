@@ -785,7 +785,15 @@ def cell_unwritable_paths(ctx: Ctx) -> Row:
 
 
 def cell_full_disk(ctx: Ctx) -> Row:
-    row = Row('full disk: --bag on a 2 MiB tmpfs, lockstep')
+    return _full_disk(ctx, composed=False)
+
+
+def cell_full_disk_composed(ctx: Ctx) -> Row:
+    return _full_disk(ctx, composed=True)
+
+
+def _full_disk(ctx: Ctx, composed: bool) -> Row:
+    row = Row('full disk: --bag on a 2 MiB tmpfs, lockstep' + (', --record-composed' if composed else ''))
     mnt = Path('/tmp/fm_tmpfs')
     mnt.mkdir(exist_ok=True)
     m = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=2m', 'tmpfs', str(mnt)],
@@ -796,14 +804,15 @@ def cell_full_disk(ctx: Ctx) -> Row:
     try:
         n = 20000   # ~7 MB of bag: the 2 MiB fill after ~6,000 steps
         bag = mnt / 'bag'
-        la = ctx.launch('leo_mpc', '--duration', n * DT, '--bag', bag)
+        la = ctx.launch('leo_mpc', '--duration', n * DT, '--bag', bag,
+                        *(['--record-composed'] if composed else []))
         rc = la.wait(120)
         s = la.summary
         row.survived = 'yes' if survived(s, n) else 'no'
-        judge_rc(row, rc, (3, 1))
+        judge_rc(row, rc, (3,) if composed else (3, 1))   # composed: the plant must run on
         err_lines = [ln for ln in la.stderr.splitlines() if ln.strip()]
         bag_lines = [ln for ln in err_lines if 'bag' in ln.lower() or 'space' in ln.lower()]
-        rec_log = la.run_dir / 'logs' / f'{REC}.log'
+        rec_log = la.run_dir / 'logs' / f"{'orbit_sim_node' if composed else REC}.log"
         rec_tail = [ln for ln in rec_log.read_text(errors='replace').splitlines()
                     if 'space' in ln.lower() or 'error' in ln.lower() or 'ERROR' in ln][:2] \
             if rec_log.exists() else []
@@ -896,6 +905,7 @@ CELLS = [
     ('bag_truncate', cell_bag_truncate),
     ('unwritable_paths', cell_unwritable_paths),
     ('full_disk', cell_full_disk),
+    ('full_disk_composed', cell_full_disk_composed),
     ('soak', cell_soak),
 ]
 
@@ -917,6 +927,7 @@ ABOUT = {
     'bag_truncate': 'cut the .mcap at 5 random offsets + in chunk 0: recover, verify rc 0/3',
     'unwritable_paths': '--bag, --run-dir, experiment --out under /proc: rc 2, one line',
     'full_disk': '--bag on a 2 MiB tmpfs: survives, rc 3 or 1, no traceback',
+    'full_disk_composed': 'same with --record-composed: the plant runs on to the end, rc 3, no traceback',
     'soak': 'leo_lqr for --soak-steps steps: rc 0, plant RSS flat, steps/s',
 }
 

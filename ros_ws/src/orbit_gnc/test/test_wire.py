@@ -107,3 +107,36 @@ def test_clock_bytes_read_back_with_rclpy():
 
     m = deserialize_message(wire.clock_bytes(123 * 10**9 + 456), Clock)
     assert (m.clock.sec, m.clock.nanosec) == (123, 456)
+
+
+
+def _pad_ranges(buf: bytes, n_strings: int) -> list:
+    """(start, end) of the alignment bytes after each string of a stamped message."""
+    off, out = 12, []
+    for i in range(n_strings):
+        _, end = wire._string(buf, off, '<')
+        off = wire._align(end, 4 if i + 1 < n_strings else 8)
+        out.append((end, off))
+    return out
+
+
+@pytest.mark.parametrize('frame,child', FRAMES)
+def test_encoders_zero_their_padding(frame, child, monkeypatch):
+    """rclpy leaves CDR padding as it found the memory; the encoders must not, or a lockstep
+    bag is not the same bytes every run (found when two runs' commands differed in byte 24).
+    The serialiser is made to leave 0xAA in every padding byte, as a dirty heap would."""
+    import rclpy.serialization as ser
+
+    real = ser.serialize_message
+
+    def dirty(msg):
+        buf = bytearray(real(msg))
+        for a, b in _pad_ranges(buf, 2 if isinstance(msg, Odometry) else 1):
+            buf[a:b] = b'\xaa' * (b - a)
+        return bytes(buf)
+
+    monkeypatch.setattr(ser, 'serialize_message', dirty)
+    odom = wire.OdometryEncoder(frame, child).pv(5, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0))
+    wrench = wire.WrenchEncoder(frame).encode(5, (1.0, 2.0, 3.0))
+    for buf, n in ((odom, 2), (wrench, 1)):
+        assert all(set(buf[a:b]) <= {0} for a, b in _pad_ranges(buf, n)), buf.hex()

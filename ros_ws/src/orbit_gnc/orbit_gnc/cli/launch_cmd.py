@@ -21,6 +21,11 @@ def register(subparsers) -> None:
     p.add_argument('--rate', type=float, metavar='FACTOR',
                    help='real-time mode at FACTOR x wall clock (lockstep when absent)')
     p.add_argument('--bag', metavar='PATH', help='record every topic to this rosbag2 (MCAP) folder')
+    p.add_argument('--record-composed', action='store_true',
+                   help="with --bag: run the recorder inside the plant's process (ROS 2 composition, "
+                        'intra-process DDS delivery): about 1.1x the run without a recorder instead '
+                        'of about 1.5x in lockstep (docs/ros_interfaces.md), the same bag; the recorder '
+                        "then shares the plant's fate and cannot be killed or paused alone")
     p.add_argument('--domain-id', type=int, metavar='N', help='ROS_DOMAIN_ID (default: a free one)')
     p.add_argument('--controller', metavar='KIND',
                    help="override the scenario's position law (LEO: mpc, lqr, lqr_saturated, pd, ...; "
@@ -50,6 +55,8 @@ def _check(args) -> str | None:
         return f'--duration={args.duration} is invalid: allowed a finite number > 0'
     if args.rate is not None and not (math.isfinite(args.rate) and args.rate > 0):
         return f'--rate={args.rate} is invalid: allowed a finite number > 0'
+    if getattr(args, 'record_composed', False) and not args.bag:
+        return '--record-composed needs --bag PATH (it says where the composed recorder writes)'
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         return f'--domain-id={args.domain_id} is invalid: allowed [0, 232]'
     if getattr(args, 'foxglove', None) is not None:
@@ -74,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
                       args.controller, run_dir=args.run_dir, params_file=args.params_file,
                       keep_run_dir=args.keep_run_dir, respawn=args.respawn)
     opts.foxglove_port = args.foxglove
+    opts.record_composed = args.record_composed
     from orbit_gnc.graph.preflight import InputError, preflight
     try:
         preflight(opts)  # every input checked before any process starts

@@ -48,6 +48,7 @@ class RunOptions:
     timeout_s: float = 3600.0
     overrides: dict = field(default_factory=dict)  # scenario keys (deep-merged), e.g. for bench/
     foxglove_port: int | None = None   # serve the run to Foxglove on this port (foxglove_bridge_node)
+    record_composed: bool = False      # the recorder inside the plant's process (orbit_gnc.ros.composition)
 
 
 class DomainBusyError(ValueError):
@@ -111,7 +112,7 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
 
     common = {'scenario': str(sc_path)}
     cmds = []
-    if opts.bag:
+    if opts.bag and not opts.record_composed:
         cmds.append((RECORDER, [executable(RECORDER)] + _ros_args({'output': opts.bag, 'scenario_yaml': str(sc_path)})))
     if opts.foxglove_port is not None:
         cmds.append((FOXGLOVE, [executable(FOXGLOVE)] + _ros_args({'port': opts.foxglove_port})))
@@ -128,6 +129,8 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
                 cmds.append((_qualified(name, member), [executable(name)] + args))
     plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
              'result_path': str(result_path), 'record_node': RECORDER if opts.bag else ''}
+    if opts.bag and opts.record_composed:
+        plant['record_bag'] = opts.bag
     if opts.rate is not None:
         plant['rate_factor'] = float(opts.rate)
     elif opts.respawn:
@@ -198,7 +201,9 @@ def run_graph(opts: RunOptions, on_started=None, on_event=None, on_progress=None
     res = RunResult(1, int(env['ROS_DOMAIN_ID']), run_dir, result, codes, sc, sup.events,
                     sorted(sup.lost), dict(sup.restarts))
     if opts.bag:
-        res.verify = finish_record(opts.bag, RECORDER in sup.lost, sup.event)
+        # A composed recorder dies with the plant: a plant that did not end cleanly left a torn bag.
+        died = codes.get(PLANT) not in (0, 3) if opts.record_composed else RECORDER in sup.lost
+        res.verify = finish_record(opts.bag, died, sup.event)
     res.returncode, res.degraded = judge(res, sup, recorded=bool(opts.bag))
     if temp and not opts.keep_run_dir and res.returncode in (0, 3):
         shutil.rmtree(run_dir, ignore_errors=True)

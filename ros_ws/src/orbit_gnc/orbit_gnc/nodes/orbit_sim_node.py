@@ -16,9 +16,11 @@ from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from orbit_gnc.bag.io.errors import BagError
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.authority import PENDING, REFUSED, CommandAuthority, NodeWatch
+from orbit_gnc.ros.composition import composed_recorder
 from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.flow import FlowControl, FlowPublisher
 from orbit_gnc.ros.plant_params import plant_node_specs
@@ -222,6 +224,8 @@ class OrbitSimNode(Node):
             self._on_command(name, self.deferred.pop(name))
 
     def _on_command(self, name: str, sample) -> None:
+        if self.done_future.done():
+            return   # the run has ended (its record is closed); a late command changes nothing
         self.trace.mark('command_in')
         chk = self.checkers[name]
         verdict = self.authority.judge(name)
@@ -261,6 +265,8 @@ class OrbitSimNode(Node):
         self._begin_step()
 
     def _realtime_tick(self) -> None:
+        if self.done_future.done():
+            return
         self._step(self.stepping.commands(self.vehicles[0].plant.t_s))
         if self.k >= self.n_steps:
             self._finish_run()
@@ -305,11 +311,14 @@ class OrbitSimNode(Node):
         finish_wait(self, 3.0)  # within the launcher's 5 s grace
         self.stepping_wall_s = self._now() - getattr(self, 'stepping_since_s', self._now())
         self.record.close(run_summary(self))
+        # Ended: a command still queued (a composed recorder drains the executor after this)
+        # must not step a plant whose record is closed.
+        self.done_future.set_result(self.k)
 
 
 
 def main(args=None) -> int:
-    return run(OrbitSimNode, args)
+    return run(OrbitSimNode, args, startup_errors=(BagError,), companions=composed_recorder)
 
 
 if __name__ == '__main__':

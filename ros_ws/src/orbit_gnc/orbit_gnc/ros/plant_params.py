@@ -37,6 +37,10 @@ def plant_node_specs(dt_s: float, duration_s: float, roles) -> list[ParamSpec]:
         ParamSpec('record_node', '', "the recorder's node name: the plant starts only once it has "
                   'matched every topic of the graph, and lockstep never runs ahead of it '
                   "(empty: no recorder)", read_only=True),
+        ParamSpec('record_bag', '', 'composed recording: host mcap_recorder_node in this process, '
+                  'recording every topic to this bag folder (intra-process delivery; the recorder '
+                  "then shares the plant's fate); empty: none (a recorder process, if any, is "
+                  'named by record_node)', read_only=True),
         ParamSpec('position_source', 'orbit_mpc_node', 'the only node whose thrust commands are '
                   'obeyed (others are refused, counted and reported)', read_only=True),
         ParamSpec('attitude_source', 'attitude_pd_node', 'the only node whose torque commands are '

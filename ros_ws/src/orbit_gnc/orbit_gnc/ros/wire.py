@@ -133,16 +133,24 @@ def decode_wrench(buf: bytes) -> WrenchSample:
 
 
 def _template(msg) -> tuple[bytearray, int]:
-    """rclpy's serialisation of ``msg`` (the reference layout) and its first double's offset."""
+    """rclpy's serialisation of ``msg`` (the reference layout) and its first double's offset.
+
+    The alignment padding after each string is zeroed: rclpy's serialiser leaves it as it
+    found the memory, so two processes would otherwise publish (and record) different bytes
+    for the same message, and a lockstep bag would not be the same from run to run.
+    """
     from rclpy.serialization import serialize_message
 
     buf = bytearray(serialize_message(msg))
     if bytes(buf[:2]) != _CDR_LE:
         raise WireError(f'rclpy serialised with encapsulation {bytes(buf[:2]).hex()}, expected 0001')
     off = _HEADER + 8
-    for _ in range(2 if isinstance(msg, Odometry) else 1):
-        _, off = _string(buf, off, '<')
-    return buf, _align(off, 8)
+    n_strings = 2 if isinstance(msg, Odometry) else 1
+    for i in range(n_strings):
+        _, end = _string(buf, off, '<')
+        off = _align(end, 4 if i + 1 < n_strings else 8)   # the next string's length, or a double
+        buf[end:off] = bytes(off - end)
+    return buf, off
 
 
 def _split_ns(t_ns: int) -> tuple[int, int]:
