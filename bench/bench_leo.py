@@ -64,11 +64,12 @@ def horizon_scenario(n_pred, n_ctrl, dt_s=60.0):
                                  'simulation': {'control_dt_s': dt_s}})
 
 
-def closed_loop(sc, n_steps):
-    """Plant + disturbance model + MPC, as leo.simulation.run_closed_loop, recording (x, d, out)."""
+def closed_loop(sc, n_steps, kind: str = 'mpc'):
+    """Plant + disturbance model + the ``kind`` controller (mpc, mpc_fuel), as
+    leo.simulation.run_closed_loop, recording (x, d, out) of every step."""
     plant = LeoPlant.from_scenario(sc)
     dist = DisturbanceModel(plant.force_model)
-    mpc = make_position_controller(sc, 'mpc')
+    mpc = make_position_controller(sc, kind)
     dt = float(sc['simulation']['control_dt_s'])
     xs, ds, outs = [], [], []
     for _ in range(n_steps):
@@ -279,22 +280,8 @@ def fuel_scenario(n_pred, dt_s=60.0):
 
 
 def closed_loop_fuel(sc, n_steps):
-    """Plant + disturbance model + fuel MPC, recording (x, d, out) of every step."""
-    plant = LeoPlant.from_scenario(sc)
-    dist = DisturbanceModel(plant.force_model)
-    ctrl = make_position_controller(sc, 'mpc_fuel')
-    dt = float(sc['simulation']['control_dt_s'])
-    xs, ds, outs = [], [], []
-    for _ in range(n_steps):
-        x = plant.relative_state_hill()
-        r_ref, v_ref = plant.reference_eci()
-        d = dist.hill_accel(r_ref, v_ref, x)
-        out = ctrl.command(plant.t_s, x, d)
-        plant.step(out.u_hill_N, dt)
-        xs.append(x)
-        ds.append(d)
-        outs.append(out)
-    return ctrl, np.array(xs), np.array(ds), outs
+    """:func:`closed_loop` of the fuel MPC."""
+    return closed_loop(sc, n_steps, 'mpc_fuel')
 
 
 def highs_own_ms(lp, x0, d):

@@ -151,9 +151,12 @@ class McapRecorderNode(Node):
     def on_slice(self) -> None:
         """Run :meth:`poll` when ``discovery_period`` has elapsed."""
         now = time.monotonic()
-        if now >= self._next_poll_s:
+        if now >= self._next_poll_s and not self.done_future.done():
             self._next_poll_s = now + self.discovery_period
-            self.poll()
+            try:
+                self.poll()
+            except Exception as exc:  # noqa: BLE001 - a stale chunk's flush on a full disk, ...
+                self._fail(exc)
 
     def poll(self) -> None:
         """Subscribe to new wanted topics; close a chunk left open too long."""
@@ -197,7 +200,9 @@ class McapRecorderNode(Node):
             # Hot path: raw CDR bytes straight into the current chunk.
             try:
                 write(_index, now_ns(), data)
-            except OSError as exc:  # full disk, lost mount: stop recording, say so once
+            except Exception as exc:  # noqa: BLE001 - full disk, lost mount, a writer fault:
+                # stop recording and say so once. Composed into the plant's process the recorder
+                # shares the plant's executor, and nothing it does may end the plant's run.
                 self._fail(exc)
 
         self._recorded[topic] = self.create_subscription(
@@ -205,12 +210,13 @@ class McapRecorderNode(Node):
         self.get_logger().info(f'subscribed to {topic} [{type_name}]')
 
     # -- shutdown ------------------------------------------------------------
-    def _fail(self, exc: OSError) -> None:
+    def _fail(self, exc: Exception) -> None:
         """A write failed: end the node (exit 1) with one line; the launcher reports it."""
         if self.done_future.done():
             return
         self.exit_code = 1
-        print(f'mcap_recorder_node: cannot write {self.output}: {exc}', file=sys.stderr, flush=True)
+        why = str(exc) if isinstance(exc, OSError) else f'{type(exc).__name__}: {exc}'
+        print(f'mcap_recorder_node: cannot write {self.output}: {why}', file=sys.stderr, flush=True)
         self.done_future.set_result(None)
 
     def drain(self, executor, quiet_s: float = 0.3, max_s: float = 5.0) -> None:

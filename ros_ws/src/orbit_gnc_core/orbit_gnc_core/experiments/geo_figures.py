@@ -34,6 +34,7 @@ CASE_STYLE = {'decoupled_calm': ('k', '-', 'decoupled (table 5)'),
               'coupled_calm': ('tab:blue', '--', 'coupled, calm start'),
               'coupled_tumbling': ('tab:red', ':', 'coupled, tumbling start')}
 ATT_TEXT = {'attctl': 'attitude controlled', 'attfree': 'attitude uncontrolled'}
+ATT_SHORT = {'attctl': 'att. ctl', 'attfree': 'att. free'}   # in legends
 AXIS_COLOURS = ('tab:blue', 'tab:orange', 'tab:green')
 WINDOW_S = 86400.0            # raw-trace window of the long horizon
 ENVELOPE_BINS = 32            # bins of the min/max envelope over the whole horizon
@@ -121,6 +122,12 @@ class _Figures:
     def name(self, case, att, model):
         mdl = 'none' if case == 'decoupled_calm' else model
         return f'{case}_{att}__{mdl}__{self.unit}'
+
+    def runs_of(self, model):
+        """Every case x attitude run of ``model``: (name, colour, line style, case label, attitude key)."""
+        for case, (c, _, lab) in CASE_STYLE.items():
+            for att, ls in (('attctl', '-'), ('attfree', '--')):
+                yield self.name(case, att, model), c, ls, lab, att
 
     def rec(self, name, cols, detail=False):
         r = self.detail if detail else self.res
@@ -370,18 +377,15 @@ class _Figures:
         ts, tl = self.tlabel(self.span)
         for ax, model in zip(axs, MODELS):
             notes = []
-            for case, (c, _, lab) in CASE_STYLE.items():
-                for att, ls in (('attctl', '-'), ('attfree', '--')):
-                    n = self.name(case, att, model)
-                    rng = np.linalg.norm(self.rec(n, L.R_RHO), axis=1)
-                    tc, _, hi = (_envelope(self.t, rng, self.span) if self.long and not self.diverged(n)
-                                 else (self.t, None, rng))
-                    ax.semilogy(tc / ts, hi, color=c, ls=ls, lw=1.2,
-                                label=f'{lab}, {"att. ctl" if att == "attctl" else "att. free"}')
-                    if self.diverged(n):
-                        td = self.diverge_time(n)
-                        ax.plot(td / ts, rng[np.isfinite(rng)][-1], 'x', color=c, ms=8)
-                        notes.append(f'{lab}, {ATT_TEXT[att]}: diverges at {_t_text(td)} (x)')
+            for n, c, ls, lab, att in self.runs_of(model):
+                rng = np.linalg.norm(self.rec(n, L.R_RHO), axis=1)
+                tc, _, hi = (_envelope(self.t, rng, self.span) if self.long and not self.diverged(n)
+                             else (self.t, None, rng))
+                ax.semilogy(tc / ts, hi, color=c, ls=ls, lw=1.2, label=f'{lab}, {ATT_SHORT[att]}')
+                if self.diverged(n):
+                    td = self.diverge_time(n)
+                    ax.plot(td / ts, rng[np.isfinite(rng)][-1], 'x', color=c, ms=8)
+                    notes.append(f'{lab}, {ATT_TEXT[att]}: diverges at {_t_text(td)} (x)')
             ax.axhline(self.approach_m, label=f'approach radius {self.approach_m:g} m', **FS.LIMIT_STYLE)
             self._log_y(ax)
             ax.set_xlabel(tl)
@@ -549,18 +553,14 @@ class _Figures:
         ts, tl = self.tlabel(self.span)
         for ax, model in zip(axs, MODELS):
             notes = []
-            for case, (c, _, lab) in CASE_STYLE.items():
-                for att, ls in (('attctl', '-'), ('attfree', '--')):
-                    n = self.name(case, att, model)
-                    b = self.idx[n]
-                    if self.diverged(n):
-                        notes.append(f'{lab}, {ATT_TEXT[att]}: diverges at {_t_text(self.diverge_time(n))}, '
-                                     'not drawn')
-                        continue
-                    dv = cumulative_delta_v(self.t, self.rec(n, L.R_FORCE), self.mass)
-                    ax.plot(self.t / ts, dv, color=c, ls=ls,
-                            label=f'{lab}, {"att. ctl" if att == "attctl" else "att. free"}')
-                    ax.plot(self.span / ts, self.res.metrics[b, L.M_DELTA_V], 'o', color=c, ms=4)
+            for n, c, ls, lab, att in self.runs_of(model):
+                if self.diverged(n):
+                    notes.append(f'{lab}, {ATT_TEXT[att]}: diverges at {_t_text(self.diverge_time(n))}, '
+                                 'not drawn')
+                    continue
+                dv = cumulative_delta_v(self.t, self.rec(n, L.R_FORCE), self.mass)
+                ax.plot(self.t / ts, dv, color=c, ls=ls, label=f'{lab}, {ATT_SHORT[att]}')
+                ax.plot(self.span / ts, self.res.metrics[self.idx[n], L.M_DELTA_V], 'o', color=c, ms=4)
             ax.set_xlabel(tl)
             ax.set_ylabel('cumulative delta-v [m/s]')
             ax.set_title(MODEL_TITLE[model])
