@@ -24,7 +24,7 @@ def register(subparsers) -> None:
     p.add_argument('--record-composed', action='store_true',
                    help="with --bag: run the recorder inside the plant's process (ROS 2 composition, "
                         'intra-process DDS delivery): about 1.1x the run without a recorder instead '
-                        'of about 1.5x in lockstep (docs/ros_interfaces.md), the same bag; the recorder '
+                        'of about 1.6x in lockstep (docs/ros_interfaces.md), the same bag; the recorder '
                         "then shares the plant's fate and cannot be killed or paused alone")
     p.add_argument('--domain-id', type=int, metavar='N', help='ROS_DOMAIN_ID (default: a free one)')
     p.add_argument('--controller', metavar='KIND',
