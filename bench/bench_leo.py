@@ -3,7 +3,7 @@ HiGHS's own time and OSQP, and plant steps per second against Basilisk.  Prints 
 is asserted.
 
     .venv/bin/python bench/bench_leo.py [--steps 300] [--horizons 10 20 40 80 160] [--skip-basilisk]
-    .venv/bin/python bench/bench_leo.py --skip-quadratic --skip-plant   # (c), (d), (e): docs/leo_frontier.md
+    .venv/bin/python bench/bench_leo.py --skip-quadratic --skip-plant   # (c), (d): docs/leo_frontier.md
 
 (a) For each Np (Nc = 4 for Np = 10 as in config/leo.yaml, Np/4 otherwise; dt = 60 s), the
     closed loop of config/leo.yaml (plant + disturbance feed-forward + MpcController) runs for
@@ -15,16 +15,15 @@ is asserted.
 (b) One day at 1 s RK4 steps: our compiled plant (one call, and one call per 60 s control
     step) against Basilisk (spacecraft + point mass / C20 harmonics + exponential atmosphere +
     drag + co-rotating wind) on the same case in the same run.
-(c) The fuel-optimal MPC (controller.kind mpc_fuel, HiGHS) against the quadratic MPC at each horizon
-    (the fuel MPC's plan of Np steps, its hold plan min(10, Np) steps, dt = 60 s): closed loop of
-    ``--steps`` steps each; per step our wall time of ``command()``, the scipy ``milp`` call, and
-    HiGHS's own ``getRunTime()`` of the same LP replayed (scipy's bundled HiGHS build, cold, as milp).
+(c) The fuel-optimal MPC (controller.kind mpc_fuel, HiGHS, one persistent model per LP size,
+    hot started) against the quadratic MPC at each horizon (the fuel MPC's plan of Np steps, its
+    hold plan min(10, Np) steps, dt = 60 s): closed loop of ``--steps`` steps each; per step our
+    wall time of ``command()``, of the ``Highs.run()`` call, HiGHS's own run clock over it, and
+    the same LP replayed through scipy's ``milp`` (a new model per call).
 (d) Solver choice for the fuel MPC: the LPs of the shipped leo_mpc_fuel closed loop (recorded), solved
-    by HiGHS (as the controller) and by OSQP (the same LP with the small quadratic term
+    by HiGHS (scipy milp, cold) and by OSQP (the same LP with the small quadratic term
     ``--osqp-quad`` x the fuel price on the thrust, warm started from the previous step's solution)
     at several tolerances: time, iterations, and accuracy against HiGHS's optimum.
-(e) The same LPs through one persistent highspy model per horizon length (hot start): what the
-    per-call model build of scipy's milp costs (highspy is not a dependency of the package).
 """
 from __future__ import annotations
 
@@ -306,17 +305,20 @@ def highs_own_ms(lp, x0, d):
 
 
 def bench_fuel(horizons, n_steps, dt_s):
-    print(f'\n## (c) Fuel-optimal MPC (HiGHS) vs quadratic MPC (OSQP), closed loop of config/leo.yaml, dt = '
-          f'{dt_s:g} s, {n_steps} steps per horizon')
+    print(f'\n## (c) Fuel-optimal MPC (HiGHS, persistent models) vs quadratic MPC (OSQP), closed loop of '
+          f'config/leo.yaml, dt = {dt_s:g} s, {n_steps} steps per horizon')
     print('Quadratic MPC: Np as in (a); ours = command() [ms], OSQP = its info.run_time. Fuel MPC: plan of Np '
-          'steps (hold plan min(10, Np)); ours = command() [ms]; milp = the scipy.optimize.milp call(s) [ms]; '
-          'HiGHS own = getRunTime() of the same LP replayed cold by scipy\'s HiGHS [ms]. "nominal" = steps with '
-          'one LP (no re-plan: a plan adds the feasibility LPs of its bisection). Ratios on nominal steps.')
+          'steps (hold plan min(10, Np)); ours = command() [ms]; run() = the wall time of the Highs.run() call '
+          'into the library [ms]; HiGHS own = HiGHS\'s run clock over that call (getRunTime) [ms]; milp = the '
+          'same LP replayed through scipy.optimize.milp (a new model per call, as the controller did before) [ms]. '
+          '"nominal" = steps with one LP (no re-plan: a plan adds the feasibility LPs of its bisection). '
+          'Ratios on nominal steps, per step, then median / p99.')
     print()
     print('| Np | quad ours med / p99 [ms] | quad OSQP med / p99 [ms] | quad ours/OSQP med | fuel nominal steps | '
-          'fuel ours med / p99 [ms] | fuel milp med / p99 [ms] | fuel HiGHS own med / p99 [ms] | '
-          'fuel ours/HiGHS own med / p99 | ours/milp med | simplex iter med | plans | fuel settle [s] / delta-v [m/s] |')
-    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|')
+          'fuel ours med / p99 [ms] | run() med / p99 [ms] | HiGHS own med / p99 [ms] | ours/own med / p99 | '
+          'ours/run() med / p99 | milp med / p99 [ms] | milp/ours med | simplex iter med | plans | '
+          'fuel settle [s] / delta-v [m/s] |')
+    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
     from orbit_gnc_core.metrics import leo_metrics
     for n_pred in horizons:
         n_ctrl = 4 if n_pred == 10 else max(1, n_pred // 4)
@@ -326,23 +328,28 @@ def bench_fuel(horizons, n_steps, dt_s):
         q_ok = np.array([o.status == 'ok' for o in q_outs])
         sc = fuel_scenario(n_pred, dt_s)
         ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
-        ours = np.array([o.info.get('solve_time_ms', np.nan) for o in outs])
-        call = np.array([o.info.get('solver_time_ms', np.nan) for o in outs])
         nominal = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
-        own, iters = np.full(n_steps, np.nan), np.full(n_steps, np.nan)
+        field = lambda key: np.array([o.info.get(key, np.nan) for o in outs])[nominal]
+        ours, call, own = field('solve_time_ms'), field('solver_time_ms'), field('highs_run_time_ms')
+        iters = field('simplex_iterations')
+        milp = []
         for k in np.flatnonzero(nominal):
-            own[k], iters[k], _ = highs_own_ms(ctrl.lp_for(outs[k].info['horizon_steps']), xs[k], ds[k])
-        ratio = ours[nominal] / own[nominal]
+            lp = ctrl.lp_for(outs[k].info['horizon_steps'])
+            t0 = time.perf_counter()
+            lp.solve(xs[k], ds[k])
+            milp.append(1e3 * (time.perf_counter() - t0))
+        milp = np.array(milp)
         u = np.array([o.u_hill_N for o in outs])
         t = np.arange(n_steps) * dt_s
         m = leo_metrics(t, xs, u, sc['spacecraft']['mass_kg'], sc['thrusters']['max_force_N'], 5677.0, dt_s)
         settle = '-' if m['settle_time_s'] is None else f"{m['settle_time_s']:.0f}"
+        r_own, r_call = ours / own, ours / call
         print(f'| {n_pred:3d} | {med(q_ours):7.3f} / {pct(q_ours, 99):7.3f} | {med(q_osqp[q_ok]):7.3f} / '
               f'{pct(q_osqp[q_ok], 99):7.3f} | {med(q_ours[q_ok] / q_osqp[q_ok]):5.2f} | {int(nominal.sum())} / {n_steps} | '
-              f'{med(ours):7.2f} / {pct(ours, 99):7.2f} | {med(call):7.2f} / {pct(call, 99):7.2f} | '
-              f'{med(own):7.2f} / {pct(own, 99):7.2f} | {med(ratio):5.2f} / {pct(ratio, 99):5.2f} | '
-              f'{med(ours[nominal] / call[nominal]):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | '
-              f'{settle} / {m["delta_v_m_s"]:.2f} |')
+              f'{med(ours):6.3f} / {pct(ours, 99):6.3f} | {med(call):6.3f} / {pct(call, 99):6.3f} | '
+              f'{med(own):6.3f} / {pct(own, 99):6.3f} | {med(r_own):5.2f} / {pct(r_own, 99):5.2f} | '
+              f'{med(r_call):5.2f} / {pct(r_call, 99):5.2f} | {med(milp):6.3f} / {pct(milp, 99):6.3f} | '
+              f'{med(milp / ours):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | {settle} / {m["delta_v_m_s"]:.2f} |')
     print('Target (issue 11): ours within 1.3 x the solver\'s own time at every horizon.')
 
 
@@ -443,67 +450,6 @@ def bench_fuel_solvers(n_steps, quad, budget_s=60.0):
               f'{show(max(res_max) if res_max else np.nan)} | {show(med(dus))} / {show(max(dus) if dus else np.nan)} |')
 
 
-def bench_fuel_hot_start(n_steps):
-    """(e) The same LP sequence with one persistent HiGHS model per horizon length, only the
-    dynamics rows' bounds changed each step (a hot start from the last basis): what dropping
-    scipy's per-call model build would buy. Needs highspy (not a dependency of the package)."""
-    try:
-        import highspy
-    except ImportError:
-        print('\n## (e) skipped: highspy not installed')
-        return
-    sc = load_scenario('leo_mpc_fuel')
-    ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
-    models, rows = {}, []
-    for k, o in enumerate(outs):
-        if o.status != 'ok' or o.info.get('replanned'):
-            continue
-        lp = ctrl.lp_for(o.info['horizon_steps'])
-        lo, hi = lp.row_bounds(xs[k], ds[k])
-        t0 = time.perf_counter()
-        ref = lp.solve(xs[k], ds[k])
-        t_milp = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        h = models.get(lp.n)
-        if h is None:
-            a = lp.A.tocsc()
-            model = highspy.HighsLp()
-            model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
-            model.col_cost_, model.col_lower_, model.col_upper_ = lp.cost, lp.lb, lp.ub
-            inf = highspy.kHighsInf
-            model.row_lower_, model.row_upper_ = np.maximum(lo, -inf), np.minimum(hi, inf)
-            model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-            model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
-            h = models[lp.n] = highspy.Highs()
-            h.setOptionValue('output_flag', False)
-            h.passModel(model)
-        else:
-            idx = np.arange(6 * lp.n, dtype=np.int32)
-            h.changeRowsBounds(idx.size, idx, lo[:idx.size], hi[:idx.size])
-        h.run()
-        x = np.asarray(h.getSolution().col_value)
-        t_hot = time.perf_counter() - t0
-        rows.append((o.info['mode'], 1e3 * t_milp, 1e3 * t_hot, int(h.getInfo().simplex_iteration_count),
-                     abs(h.getObjectiveValue() - ref.fun) / max(abs(ref.fun), 1e-12),
-                     float(np.max(np.abs(lp.thrust_N(x)[0] - lp.thrust_N(ref.x)[0])))))
-    print(f'\n## (e) Hot start: the fuel MPC\'s LPs ({len(rows)} one-LP steps of the shipped leo_mpc_fuel loop) '
-          f'through one persistent highspy {highspy.Highs().version()} model per horizon length, only the '
-          'dynamics rows\' bounds changed each step (wall time incl. the update and reading the solution)')
-    print()
-    print('| phase | steps | scipy milp call med / p99 [ms] | hot start med / p99 [ms] | simplex iter med | '
-          'objective diff max (rel) | |du| max [N] |')
-    print('|---|---|---|---|---|---|---|')
-    for mode in ('manoeuvre', 'hold'):
-        r = [row[1:] for row in rows if row[0] == mode]
-        if not r:
-            continue
-        r = np.array(r)
-        print(f'| {mode} | {len(r)} | {med(r[:, 0]):.2f} / {pct(r[:, 0], 99):.2f} | {med(r[:, 1]):.3f} / '
-              f'{pct(r[:, 1], 99):.3f} | {med(r[:, 2]):.0f} | {np.max(r[:, 3]):.1e} | {np.max(r[:, 4]):.1e} |')
-    print('In the manoeuvre each horizon length is solved once (N counts down), so "hot" is a cold solve '
-          'there; in the hold (N fixed) the last basis is kept.')
-
-
 def _fidelity_module():
     path = Path(__file__).resolve().parent / 'leo_fidelity.py'
     spec = importlib.util.spec_from_file_location('leo_fidelity', path)
@@ -577,7 +523,6 @@ def main():
     if not a.skip_fuel:
         bench_fuel(a.horizons, a.steps, a.dt)
         bench_fuel_solvers(a.fuel_steps, a.osqp_quad)
-        bench_fuel_hot_start(a.fuel_steps)
     if not a.skip_plant:
         bench_plant(a.duration, not a.skip_basilisk)
     print(f'\n# total {time.perf_counter() - t0:.1f} s; load average at the end {os.getloadavg()[0]:.2f}')

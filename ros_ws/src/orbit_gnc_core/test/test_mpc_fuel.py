@@ -194,13 +194,13 @@ def test_at_the_origin_it_holds_with_a_short_plan():
 
 
 def test_solver_failure_flies_the_shifted_plan_then_zero(monkeypatch):
-    from scipy.optimize import OptimizeResult
-    from orbit_gnc_core.control import fuel_lp
+    from orbit_gnc_core.control import hot_lp
 
     c = _ctrl()
     first = c.command(0.0, [1000.0, 1000.0, 1000.0, 0, 0, 0])
     planned = c._last[0].thrust_N(c._last[1])
-    monkeypatch.setattr(fuel_lp.FuelLp, 'solve', lambda self, *a, **k: OptimizeResult(status=4, x=None, message='x'))
+    failed = hot_lp.HotResult(1, None, 'Time limit reached', 0.0, 0.0, 0)
+    monkeypatch.setattr(hot_lp.HotLp, 'solve', lambda self, *a, **k: failed)
     second = c.command(60.0, [990.0, 990.0, 990.0, 0, 0, 0])
     assert first.status == 'ok' and second.status == 'shifted_plan'
     np.testing.assert_allclose(second.u_hill_N, planned[1])

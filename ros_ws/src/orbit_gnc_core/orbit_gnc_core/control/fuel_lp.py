@@ -170,6 +170,11 @@ class FuelLp:
         """(N, 3) thrust [N]."""
         return self.moves(x) * self.u_max_N
 
+    def first_thrust_N(self, x) -> np.ndarray:
+        """(3,) thrust [N] of the first step (``thrust_N(x)[0]``, without the rest)."""
+        n = self.n
+        return (x[0:3] - x[3 * n:3 * n + 3]) * self.u_max_N
+
     def states(self, x) -> np.ndarray:
         """(N, 6) predicted states z_1..z_N in m, m/s."""
         return x[self.off_z:self.off_s].reshape(self.n, 6) / self.scale
@@ -183,14 +188,14 @@ class FuelLp:
         """Largest output-bound violation [m] the plan accepts (0 in the hard form)."""
         if not self.soft or self.off_e == self.off_s:
             return 0.0
-        return float(max(0.0, np.max(x[self.off_s:self.off_e])) / self.scale[0])
+        return float(max(0.0, x[self.off_s:self.off_e].max()) / self.scale[0])
 
     def terminal_miss(self, x) -> tuple[float, float]:
         """(position [m], velocity [m/s]) largest terminal miss of the plan (0 in the hard form)."""
         if not self.soft:
             return 0.0, 0.0
         e = np.abs(x[self.off_e:self.off_e + 6] - x[self.off_e + 6:self.off_e + 12]) / self.scale
-        return float(np.max(e[:3])), float(np.max(e[3:]))
+        return float(e[:3].max()), float(e[3:].max())
 
     def shifted(self, x_prev, prev: 'FuelLp') -> np.ndarray:
         """A start point from ``prev``'s solution one step on (moves, states, slacks; last held)."""

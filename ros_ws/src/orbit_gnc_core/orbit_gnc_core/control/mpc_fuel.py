@@ -24,9 +24,12 @@ A terminal miss above ``replan_miss_m`` (position, or velocity times dt) starts 
 (at most once a step). When the solver returns no solution the shifted previous plan is
 flown, then zero thrust; the command is always within the limits.
 
-HiGHS (scipy ``milp``, dual simplex) solves the LP to a vertex. OSQP on the same LP (with a
-small quadratic term on the thrust for uniqueness, warm started) is slower and less accurate:
-``bench/bench_leo.py`` measures both on the same problems (docs/leo_frontier.md).
+HiGHS (dual simplex) solves the LP to a vertex, each LP size held in one persistent model
+(:mod:`.hot_lp`) that is re-solved from its last basis; only the dynamics rows' bounds change
+between steps. OSQP on the same LP (with a small quadratic term on the thrust for uniqueness,
+warm started) is slower and less accurate, and scipy's ``milp`` (a new model per call) spends
+about half the step building it: ``bench/bench_leo.py`` measures all three on the same
+problems (docs/leo_frontier.md).
 """
 from __future__ import annotations
 
@@ -38,6 +41,7 @@ import numpy as np
 from ..validation import ParameterError, require_bounds, require_int_range, require_positive, require_vector
 from .cw_model import DiscreteCW
 from .fuel_lp import FuelLp
+from .hot_lp import HotLp
 from .output import ControlOutput
 
 
@@ -98,20 +102,23 @@ class FuelMpcController:
     # -- the LPs, built once per horizon length -------------------------------
     def lp_for(self, n: int) -> FuelLp:
         """The soft LP of ``n`` steps (built once, then reused)."""
-        lp = self._soft.get(n)
-        if lp is None:
-            lp = self._soft[n] = FuelLp(self.model, self.u_max_N, n, self.y_min_m, self.y_max_m, soft=True,
-                                        bound_penalty=self.bound_penalty,
-                                        terminal_penalty=self.terminal_penalty)
-        return lp
+        return self._soft_model(n).lp
+
+    def _soft_model(self, n: int) -> HotLp:
+        hot = self._soft.get(n)
+        if hot is None:
+            hot = self._soft[n] = HotLp(FuelLp(self.model, self.u_max_N, n, self.y_min_m, self.y_max_m, soft=True,
+                                               bound_penalty=self.bound_penalty,
+                                               terminal_penalty=self.terminal_penalty))
+        return hot
 
     def _feasible(self, n: int, x, d, bounded: bool) -> bool:
         cache = self._hard if bounded else self._free
-        lp = cache.get(n)
-        if lp is None:
-            lp = cache[n] = FuelLp(self.model, self.u_max_N, n, self.y_min_m if bounded else None,
-                                   self.y_max_m if bounded else None, soft=False)
-        return lp.solve(x, d, feasibility=True).status == 0
+        hot = cache.get(n)
+        if hot is None:
+            hot = cache[n] = HotLp(FuelLp(self.model, self.u_max_N, n, self.y_min_m if bounded else None,
+                                          self.y_max_m if bounded else None, soft=False), feasibility=True)
+        return hot.solve(x, d).status == 0
 
     def min_steps(self, x, d=None):
         """Fewest steps (<= horizon) that null ``x`` under the hard constraints; without the
@@ -143,17 +150,15 @@ class FuelMpcController:
 
     # -- the solver ---------------------------------------------------------------
     def _solve(self, n, x, d):
-        """(FuelLp, solution or None, solver status, solver call time [ms])."""
-        lp = self.lp_for(n)
+        """(FuelLp, solution or None, solver status, HotResult)."""
+        hot = self._soft_model(n)
         self.stats['solves'] += 1
-        t0 = time.perf_counter()
-        res = lp.solve(x, d)
-        ms = 1e3 * (time.perf_counter() - t0)
-        ok = res.status == 0 and res.x is not None and bool(np.all(np.isfinite(res.x)))
-        return lp, (np.asarray(res.x) if ok else None), ('optimal' if ok else str(res.message)), ms
+        res = hot.solve(x, d)
+        ok = res.status == 0
+        return hot.lp, (res.x if ok else None), ('optimal' if ok else res.message), res
 
-    def _misses(self, lp, sol) -> bool:
-        pos, vel = lp.terminal_miss(sol)
+    def _misses(self, miss) -> bool:
+        pos, vel = miss
         return max(pos, vel * self.model.dt_s) > self.replan_miss_m
 
     # -- each step ----------------------------------------------------------------
@@ -175,26 +180,32 @@ class FuelMpcController:
         elif self.approach:
             self.deadline_s = t_s + self.horizon * self.model.dt_s   # out of reach: the horizon recedes
         n = self._steps(t_s)
-        lp, sol, status, solver_ms = self._solve(n, x, d)
+        lp, sol, status, res = self._solve(n, x, d)
+        solves = [res]
+        miss = lp.terminal_miss(sol) if sol is not None else None
         # A plan again when the terminal condition is missed (pushed off the plan), or, while
         # approaching, as soon as it is met (the origin came within reach of the horizon).
-        if sol is not None and not info['replanned'] and self._misses(lp, sol) != self.approach:
+        if sol is not None and not info['replanned'] and self._misses(miss) != self.approach:
             info['min_steps'] = self._plan(t_s, x, d)
             info['replanned'] = True
             n = self._steps(t_s)
-            lp, sol, status, ms2 = self._solve(n, x, d)
-            solver_ms += ms2
-        info.update({'solver_status': status, 'solver_time_ms': solver_ms, 'horizon_steps': n,
+            lp, sol, status, res = self._solve(n, x, d)
+            solves.append(res)
+            miss = lp.terminal_miss(sol) if sol is not None else None
+        info.update({'solver_status': status, 'horizon_steps': n,
+                     'solver_time_ms': math.fsum(r.run_call_ms for r in solves),    # run() calls, wall
+                     'highs_run_time_ms': math.fsum(r.own_ms for r in solves),      # HiGHS's own clock
+                     'simplex_iterations': sum(r.iterations for r in solves),
                      'deadline_s': self.deadline_s,
                      'mode': 'approach' if self.approach else
                      ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')})
-        if sol is None:
+        u = lp.first_thrust_N(sol) if sol is not None else None
+        if u is None or not (math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2])):
             return self._fallback(t0, 'solver_failed', info)
-        pos, vel = lp.terminal_miss(sol)
-        info.update({'max_slack_m': lp.max_slack_m(sol), 'terminal_miss_m': pos, 'terminal_miss_m_s': vel,
+        info.update({'max_slack_m': lp.max_slack_m(sol), 'terminal_miss_m': miss[0], 'terminal_miss_m_s': miss[1],
                      'planned_delta_v_m_s': lp.delta_v_m_s(sol)})
         self._last = (lp, sol)
-        u = np.clip(lp.thrust_N(sol)[0], -self.u_max_N, self.u_max_N)
+        u = np.minimum(np.maximum(u, -self.u_max_N), self.u_max_N)
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(u, 'ok', info)
 
