@@ -127,10 +127,11 @@ def _command_figure(plt, t, values, info, limit_key, title, axis_titles, what, c
 def _force_eci(s) -> np.ndarray:
     """(N, 3) commanded force [N] of a GeoSeries in ECI axes (NaN where none was recorded)."""
     from orbit_gnc_core.geo.orbit import lvlh_vector_to_eci
-    out = np.full_like(s.force_N, np.nan)
-    for k, (f, r, v) in enumerate(zip(s.force_N, s.r_target_eci_m, s.v_target_eci_m_s)):
-        if np.all(np.isfinite(f)) and np.all(np.isfinite(r)) and np.all(np.isfinite(v)):
-            out[k] = lvlh_vector_to_eci(f, r, v)
+    f, r, v = (np.asarray(a, dtype=float) for a in (s.force_N, s.r_target_eci_m, s.v_target_eci_m_s))
+    out = np.full_like(f, np.nan)
+    ok = np.isfinite(f).all(axis=1) & np.isfinite(r).all(axis=1) & np.isfinite(v).all(axis=1)
+    if ok.any():
+        out[ok] = lvlh_vector_to_eci(f[ok], r[ok], v[ok])
     return out
 
 
