@@ -83,13 +83,19 @@ def _plant_pid(run_dir):
     return pids[0]
 
 
-@pytest.mark.ros
-def test_sigint_mid_run_finalises_the_composed_bag(tmp_path):
-    """Ctrl-C of the launch mid-run: the plant stops in order, the recorder closes its bag."""
+def _start_long_composed_run(tmp_path):
+    """A long composed-recorder launch, returned once the plant steps: (bag, process, run dir)."""
     bag = tmp_path / 'bag'
     proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), '--bag', str(bag),
                             '--record-composed')
     _wait_stepping(run_dir, proc)
+    return bag, proc, run_dir
+
+
+@pytest.mark.ros
+def test_sigint_mid_run_finalises_the_composed_bag(tmp_path):
+    """Ctrl-C of the launch mid-run: the plant stops in order, the recorder closes its bag."""
+    bag, proc, run_dir = _start_long_composed_run(tmp_path)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert 'recovered' not in err, err   # closed by the recorder itself, not salvaged
@@ -104,10 +110,7 @@ def test_sigint_mid_run_finalises_the_composed_bag(tmp_path):
 @pytest.mark.ros
 def test_killed_plant_leaves_a_recovered_bag(tmp_path):
     """SIGKILL of the process that hosts plant and recorder: the run fails, the bag is salvaged."""
-    bag = tmp_path / 'bag'
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), '--bag', str(bag),
-                            '--record-composed')
-    _wait_stepping(run_dir, proc)
+    bag, proc, run_dir = _start_long_composed_run(tmp_path)
     # Let at least one chunk reach the disk (chunk_interval 1 s) before the kill.
     wait_until(lambda: any(p.stat().st_size > 4096 for p in bag.glob('*.mcap')), 30)
     os.kill(_plant_pid(run_dir), signal.SIGKILL)
