@@ -59,8 +59,10 @@ def _no_tracebacks(run_dir):
 @pytest.mark.ros
 @pytest.mark.parametrize('respawn', [False, True], ids=['no_respawn', 'respawn'])
 def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
+    # leo_mpc, not leo_lqr: the saturated LQR diverges, and over 10,000 steps its chaser can
+    # reach a non-finite state (it passes through the Earth), where no controller commands.
     extra = ['--respawn'] if respawn else []
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), *extra)
+    proc, run_dir = _launch(tmp_path, 'leo_mpc', '--duration', str(LONG_S), *extra)
     _wait_stepping(run_dir, proc)
     os.kill(_node_pid(run_dir, 'orbit_mpc_node'), signal.SIGKILL)
     rc, summary, err = _finish(proc)

@@ -23,7 +23,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -35,6 +34,7 @@ from test_bag_offline import _trajectory_bag
 pytestmark = pytest.mark.ros
 
 STALL_S = 0.5
+PAUSE_S = 2.0  # from the first answer to the stall, of a 10 s replay [s]
 
 
 @pytest.fixture(scope='module')
@@ -110,16 +110,21 @@ def test_stalled_controller_loses_no_state_or_counts_it(domain_id, tmp_path):
     _trajectory_bag(tmp_path / 'bag', 'leo_lqr', 'lqr', 59940.0)   # 1000 states, 1 ms apart
     env = graph_env(domain_id)
     obs = Observer(domain_id, 'stall_observer')
+    # When each answer reached this process, by Fast DDS's reception timestamp [s]: under load
+    # the observer's Python callbacks can run seconds behind the wire.
     arrivals = []
-    obs.record(WrenchStamped, '/orbit/thrust_cmd', _keep_all(),
-               callback=lambda m: arrivals.append(time.monotonic()))
+    obs.node.create_subscription(WrenchStamped, '/orbit/thrust_cmd',
+                                 lambda m, info: arrivals.append(1e-9 * info['received_timestamp']),
+                                 _keep_all())
     obs.record(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     ctrl = _controller(env, tmp_path)
     play = None
     try:
-        # rate 0.1: a state every 10 ms, 10 s in all; the stall holds back ~50 states.
+        # rate 0.1: a state every 10 ms, 10 s in all; the stall holds back ~50 states. It comes
+        # PAUSE_S after the first answer: by wall time, since the observer may lag the wire.
         play = _player(env, tmp_path / 'bag', '--rate', '0.1', '--compare')
-        assert obs.spin_until(lambda: len(arrivals) >= 50, 120), (tmp_path / 'mpc.log').read_text()
+        assert obs.spin_until(lambda: len(arrivals) >= 1, 120), (tmp_path / 'mpc.log').read_text()
+        obs.spin_until(lambda: False, PAUSE_S)
         os.kill(ctrl.pid, signal.SIGSTOP)
         try:
             obs.spin_until(lambda: False, STALL_S)
