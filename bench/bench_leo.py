@@ -288,18 +288,11 @@ def highs_own_ms(lp, x0, d):
     cold by highspy (HiGHS's own Python package, public API; scipy.optimize.milp bundles its own
     build of the same solver, whose timer scipy does not expose), default options."""
     import highspy as hc
-    lo, hi = lp.row_bounds(x0, d)
-    a = lp.A.tocsc()
-    model = hc.HighsLp()
-    model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
-    model.col_cost_, model.col_lower_, model.col_upper_ = lp.cost, lp.lb, lp.ub
-    inf = hc.kHighsInf
-    model.row_lower_, model.row_upper_ = np.maximum(lo, -inf), np.minimum(hi, inf)
-    model.a_matrix_.format_ = hc.MatrixFormat.kColwise
-    model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
+
+    from orbit_gnc_core.control.hot_lp import highs_lp
     h = hc.Highs()
     h.setOptionValue('output_flag', False)
-    h.passModel(model)
+    h.passModel(highs_lp(lp, *lp.row_bounds(x0, d)))
     h.run()
     return 1e3 * h.getRunTime(), int(h.getInfo().simplex_iteration_count), h.getObjectiveValue()
 

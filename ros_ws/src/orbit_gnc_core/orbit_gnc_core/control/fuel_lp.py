@@ -136,10 +136,17 @@ class FuelLp:
         self._bounds = Bounds(self.lb, self.ub)
 
     # -- per solve ------------------------------------------------------------
+    def dynamics_rhs(self, x0, d=None, out=None) -> np.ndarray:
+        """(6 N,) right-hand side of the dynamics rows (scaled) for measured state ``x0`` [m, m/s]
+        and held disturbance ``d`` [m/s^2]; written into ``out`` when given."""
+        rhs = np.empty(6 * self.n) if out is None else out
+        rhs.reshape(self.n, 6)[:] = 0.0 if d is None else self.bd @ np.asarray(d, dtype=float)
+        rhs[:6] += self.a @ (self.scale * np.asarray(x0, dtype=float))
+        return rhs
+
     def row_bounds(self, x0, d=None):
         """(lo, hi) of the rows for measured state ``x0`` [m, m/s] and held disturbance ``d`` [m/s^2]."""
-        rhs = np.tile(self.bd @ (np.zeros(3) if d is None else np.asarray(d, dtype=float)), self.n)
-        rhs[:6] += self.a @ (self.scale * np.asarray(x0, dtype=float))
+        rhs = self.dynamics_rhs(x0, d)
         lo, hi = self.row_lo.copy(), self.row_hi.copy()
         lo[:6 * self.n] = rhs
         hi[:6 * self.n] = rhs

@@ -76,6 +76,21 @@ class HotResult:
 _STATUS = {highspy.HighsModelStatus.kOptimal: 0, highspy.HighsModelStatus.kInfeasible: 2}
 
 
+def highs_lp(lp, row_lo, row_hi, feasibility: bool = False) -> highspy.HighsLp:
+    """``lp`` (a :class:`~.fuel_lp.FuelLp`) as a HiGHS model with rows ``row_lo <= A x <= row_hi``;
+    ``feasibility``: zero cost."""
+    a = lp.A.tocsc()
+    inf = highspy.kHighsInf
+    model = highspy.HighsLp()
+    model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
+    model.col_cost_ = np.zeros(lp.n_var) if feasibility else lp.cost
+    model.col_lower_, model.col_upper_ = np.maximum(lp.lb, -inf), np.minimum(lp.ub, inf)
+    model.row_lower_, model.row_upper_ = np.maximum(row_lo, -inf), np.minimum(row_hi, inf)
+    model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
+    return model
+
+
 class HotLp:
     """The LP ``lp`` held in one HiGHS model; ``feasibility``: zero cost (any feasible point).
 
@@ -93,26 +108,15 @@ class HotLp:
 
     def __init__(self, lp, feasibility: bool = False):
         self.lp = lp
-        a = lp.A.tocsc()
-        inf = highspy.kHighsInf
-        model = highspy.HighsLp()
-        model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
-        model.col_cost_ = np.zeros(lp.n_var) if feasibility else lp.cost
-        model.col_lower_, model.col_upper_ = np.maximum(lp.lb, -inf), np.minimum(lp.ub, inf)
-        model.row_lower_ = np.maximum(lp.row_lo, -inf)
-        model.row_upper_ = np.minimum(lp.row_hi, inf)
-        model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-        model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
         self._h = quiet_highs()
-        self._h.passModel(model)
+        self._h.passModel(highs_lp(lp, lp.row_lo, lp.row_hi, feasibility))
         self._rows = np.arange(6 * lp.n, dtype=np.int32)
         self._rhs = np.empty(6 * lp.n)
 
     def solve(self, x0, d=None) -> HotResult:
         """Solve from measured state ``x0`` [m, m/s] with disturbance ``d`` [m/s^2] held."""
-        lp, h, rhs = self.lp, self._h, self._rhs
-        rhs.reshape(lp.n, 6)[:] = lp.bd @ d if d is not None else 0.0
-        rhs[:6] += lp.a @ (lp.scale * x0)
+        h = self._h
+        rhs = self.lp.dynamics_rhs(x0, d, out=self._rhs)
         h.changeRowsBounds(rhs.size, self._rows, rhs, rhs)
         own0 = h.getRunTime()
         t0 = time.perf_counter()
