@@ -11,6 +11,9 @@ from dataclasses import dataclass, replace
 MU_EARTH_M3_S2 = 3.986004418e14
 #: Earth equatorial radius [m]. WGS-84 semi-major axis.
 R_EARTH_M = 6378137.0
+#: Earth polar radius [m]. WGS-84 semi-minor axis b = a (1 - f), f = 1/298.257223563 (the
+#: ellipsoid that ``state_check`` takes as the surface).
+R_EARTH_POLAR_M = 6356752.314245
 #: Second zonal harmonic J2 [-]. Unnormalised, as in the LEO paper (table 3) and
 #: Vallado, *Fundamentals of Astrodynamics and Applications*, 4th ed., table D-1.
 J2_EARTH = 1.08263e-3

@@ -5,6 +5,9 @@ order (position first: the attitude law may read the held thrust), then the plan
 integrates to t_k+1 with the commands held. The same objects, inputs and order as
 ``orbit_sim_node`` and the controller nodes, so a lockstep graph run equals this
 loop bit for bit (``test_graph_formation.py``, ``test_graph_lockstep.py``).
+
+A plant whose state fails (``Plant.failure``: non-finite, below the Earth's surface)
+ends the run after the step that broke it, for every spacecraft, as the plant node does.
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ class MemberRun:
     blocks: dict          # {block name: array}, as the plant node's result holds them
     extras: dict          # the plant's result extras (e.g. GEO kernel parameters)
     status: list          # the position law's status per step
+    failure: dict | None = None   # {'step', 't_s', 'member', 'reason'}: the run stopped there
 
     def result(self) -> dict:
         """The plant node's result layout (``t_s`` and the blocks), for the mission's metrics."""
@@ -49,6 +53,7 @@ def run_loop(sc: dict, duration_s: float | None = None, progress=None) -> list[M
         runs.append((name, msc, plant, laws, mission))
     n = int(round((duration_s if duration_s is not None else length) / dt))
     logs = [dict(rows=[[0.0, *_flat(r[2].log_row(None))]], status=[]) for r in runs]
+    failure = None
     for k in range(n):
         for (name, msc, plant, laws, mission), log in zip(runs, logs):
             outputs, applied = control_step(mission, plant, laws, dt)
@@ -56,7 +61,20 @@ def run_loop(sc: dict, duration_s: float | None = None, progress=None) -> list[M
             log['rows'].append([plant.t_s, *_flat(plant.log_row(applied))])
         if progress is not None:
             progress.update(1)
-    return [_member_run(r[0], r[1], r[2], log) for r, log in zip(runs, logs)]
+        failure = first_failure([(r[0], r[2]) for r in runs], k + 1)
+        if failure is not None:
+            break
+    return [_member_run(r[0], r[1], r[2], log, failure) for r, log in zip(runs, logs)]
+
+
+def first_failure(named_plants, step: int) -> dict | None:
+    """The first plant whose state failed after ``step`` steps, as the run's failure record:
+    ``{'step', 't_s', 'member', 'reason'}`` (member '' for a single spacecraft); None if none."""
+    for name, plant in named_plants:
+        reason = plant.failure()
+        if reason is not None:
+            return {'step': step, 't_s': plant.t_s, 'member': name, 'reason': reason}
+    return None
 
 
 def control_step(mission, plant, laws: dict, dt_s: float):
@@ -79,6 +97,13 @@ def control_step(mission, plant, laws: dict, dt_s: float):
     return outputs, plant.step(commands, dt_s)
 
 
+def failure_line(f: dict) -> str:
+    """One line naming a failure record of :func:`first_failure`: step, time, spacecraft, reason."""
+    who = f" ({f['member']})" if f.get('member') else ''
+    return (f"plant state failed at step {f['step']} (t = {f['t_s']:g} s){who}: {f['reason']}; "
+            'the run was stopped there')
+
+
 def _flat(row) -> list[float]:
     out = []
     for block in row:
@@ -86,7 +111,7 @@ def _flat(row) -> list[float]:
     return out
 
 
-def _member_run(name, msc, plant, log) -> MemberRun:
+def _member_run(name, msc, plant, log, failure=None) -> MemberRun:
     rows = np.asarray(log['rows'], dtype=float)
     blocks, col = {}, 1
     per_step = set(plant.per_step_blocks())
@@ -94,4 +119,4 @@ def _member_run(name, msc, plant, log) -> MemberRun:
         values = rows[:, col:col + width]
         blocks[block] = values[1:] if block in per_step else values
         col += width
-    return MemberRun(name, msc, rows[:, 0], blocks, plant.result_extras(), log['status'])
+    return MemberRun(name, msc, rows[:, 0], blocks, plant.result_extras(), log['status'], failure)

@@ -84,6 +84,11 @@ class Plant(Protocol):
         """Integrate ``dt_s`` [s] with ``{role: vector}`` held (missing roles: zero); return the
         commands as applied (after the plant's own limits), by role."""
 
+    def failure(self) -> str | None:
+        """None while the state is physical; else one line saying what failed (a non-finite
+        state, a spacecraft below the Earth's surface). The run stops there: no step after
+        it would mean anything (the node graph and the in-process loop both stop)."""
+
     def set_param(self, name: str, value) -> None:
         """A run-time change of one of the mission's plant parameters (limits)."""
 

@@ -15,7 +15,9 @@ def register(subparsers) -> None:
                     'ROS_AUTOMATIC_DISCOVERY_RANGE are set. A node that dies is reported and the run '
                     'goes on (the plant coasts). Exit codes: 0 completed nominal, 3 completed '
                     'degraded (a node lost, steps coasted, messages dropped, bag incomplete), '
-                    '2 bad input, 1 failed.')
+                    '2 bad input, 1 failed (a node crashed at start, the plant did not finish, or '
+                    "the plant's state failed: non-finite or below the Earth's surface, where the "
+                    'run stops and the summary names the step).')
     p.add_argument('scenario', help='scenario name or YAML path')
     p.add_argument('--duration', type=float, metavar='SECONDS', help='simulated duration [s]')
     p.add_argument('--rate', type=float, metavar='FACTOR',
@@ -116,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     if res.returncode == 2:
         return 2
-    if res.result is None or res.returncode == 1:
+    state_failed = res.result is not None and bool(res.result.get('failure'))
+    if res.result is None or (res.returncode == 1 and not state_failed):
         say(f'run failed (rc {res.returncode}); logs in {res.run_dir / "logs"}')
         return res.returncode or 1
     summary = _summary(res, args.bag)
@@ -124,7 +127,9 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(summary, indent=2))
     else:
         _print_summary(summary)
-    if res.degraded:
+    if state_failed:
+        say('run FAILED: ' + '; '.join(res.degraded))
+    elif res.degraded:
         say('run DEGRADED: ' + '; '.join(res.degraded))
     return res.returncode
 
@@ -193,7 +198,8 @@ def _summary(res, bag: str | None) -> dict:
     dropped = r.get('dropped_messages', 0) + sum(
         int(c.get('rejected_unauthorized', 0)) for c in r.get('commands', {}).values())
     summary = {'scenario': res.scenario['name'], 'mode': r['mode'], 'steps': r['steps'],
-               'status': 'degraded' if res.degraded else 'nominal',
+               'status': ('failed' if r.get('failure') else 'degraded' if res.degraded
+                          else 'nominal'),
                'final_position_error_m': final,
                'coast_steps': r['coast_steps'], 'controller_timeouts': r['timeouts'],
                'lost_nodes': ', '.join(res.lost_nodes) or 'none',
@@ -201,6 +207,10 @@ def _summary(res, bag: str | None) -> dict:
                'dropped_messages': dropped, 'publish_waits': r.get('publish_waits', 0),
                'intruders': r.get('intruders', 'none'),
                **m, 'domain_id': res.domain_id}
+    if r.get('failure'):
+        f = r['failure']
+        summary.update({'state_failed_at_step': f['step'], 'state_failed_at_s': f['t_s'],
+                        'state_failure': f['reason']})
     if members:
         summary['members'] = members
     if res.run_dir.exists():

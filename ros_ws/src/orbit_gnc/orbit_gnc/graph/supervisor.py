@@ -140,6 +140,9 @@ def judge(res, sup: Supervisor, recorded: bool = False) -> tuple[int, list[str]]
     if sup.startup_error is not None:
         return EXIT_BAD_INPUT, [sup.startup_error]
     r = res.result
+    if r is not None and r.get('failure') and sup.plant_rc in (0, None):
+        from orbit_gnc_core.loop import failure_line
+        return EXIT_FAILED, [failure_line(r['failure'])]
     if r is None or sup.plant_rc not in (0, None) or r.get('steps', 0) < r.get('n_steps', 0):
         return EXIT_FAILED, ['the plant did not complete the run']
     why = []

@@ -6,7 +6,9 @@ signals out under relative names (``orbit/relative_state``; ``sat1/orbit/...`` f
 formation member), commands in. Stepping is lockstep (default) or real time
 (:mod:`orbit_gnc.ros.stepping`). Faults are counted and reported on /diagnostics:
 lost controllers and nodes, intruders (:mod:`orbit_gnc.ros.authority`), rejected
-commands, publish waits and dropped samples (:mod:`orbit_gnc.ros.flow`).
+commands, publish waits and dropped samples (:mod:`orbit_gnc.ros.flow`). A plant state
+that fails (``Plant.failure``: non-finite, below the Earth's surface) ends the run at that
+step, named on /diagnostics (ERROR) and in the summary, as the in-process loop ends it.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ from orbit_gnc.ros.startup import declare_mission_params, load_scenario_param
 from orbit_gnc.ros.stepping import LockstepStepping, RealtimeStepping
 from orbit_gnc.ros.trace import StepTrace
 from orbit_gnc.ros.vehicle import Vehicle
+from orbit_gnc_core.loop import failure_line, first_failure
 
 # Steps coasted per 20 ms poll while a controller's node is absent (~10,000 steps/s).
 COAST_BURST_STEPS = 200
@@ -78,6 +81,7 @@ class OrbitSimNode(Node):
         self.watch = NodeWatch(self, list(set(self.source_of.values())) + [(p['record_node'], ns or '/')])
         self.record = PlantRecord(p['result_path'], self.vehicles, self._now)
         self.run_state = 'running'
+        self.failure = None   # the run's failure record (loop.first_failure) once a state fails
         self.warn_lost_logged = False
         self.coast_steps = 0
         self.started = False
@@ -258,7 +262,7 @@ class OrbitSimNode(Node):
     def _advance(self) -> None:
         """Integrate one control step with the commands gathered, then publish or finish."""
         self._step(self.stepping.commands(self.vehicles[0].plant.t_s))
-        if self.k >= self.n_steps:
+        if self.k >= self.n_steps or self.failure is not None:
             self._finish_run()
             return
         self._publish_state()
@@ -268,7 +272,7 @@ class OrbitSimNode(Node):
         if self.done_future.done():
             return
         self._step(self.stepping.commands(self.vehicles[0].plant.t_s))
-        if self.k >= self.n_steps:
+        if self.k >= self.n_steps or self.failure is not None:
             self._finish_run()
             return
         self._publish_state()
@@ -283,6 +287,9 @@ class OrbitSimNode(Node):
             applied = v.plant.step(held, self.dt_s)
             self.record.append(v, applied)
         self.k += 1
+        self.failure = first_failure([(v.member, v.plant) for v in self.vehicles], self.k)
+        if self.failure is not None:
+            self.get_logger().error(failure_line(self.failure))
 
     # -- the end --------------------------------------------------------------
     def _finish_run(self) -> None:
@@ -294,7 +301,8 @@ class OrbitSimNode(Node):
         if self.started:
             # The final state t_N too (recorded; a controller's answer to it is ignored).
             self._publish_state()
-        self.run_state = 'complete'  # the final report: bag verify takes N from it
+        # The final report: bag verify takes N from it ('failed': the run stopped at step k).
+        self.run_state = 'complete' if self.failure is None else 'failed'
         self._publish_diagnostics()
         finish_wait(self, 10.0 if self.params.values['record_node'] else 2.0)
         self.trace.dump()

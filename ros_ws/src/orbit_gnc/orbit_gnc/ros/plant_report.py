@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros.conversions import ns_to_stamp, seconds_to_ns
+from orbit_gnc_core.loop import failure_line
 
 
 def node_path(name: str, namespace: str) -> str:
@@ -67,6 +68,7 @@ def plant_diagnostics(node) -> diag.DiagnosticArray:
               'publish_waits': node.flow.waits, 'dropped_messages': node.flow.dropped,
               'lost_nodes': ','.join(sorted(node_path(*n) for n in node.watch.lost)) or 'none',
               'mission': node.mission.name, 'spacecraft': len(node.vehicles),
+              'state_failure': 'none' if node.failure is None else node.failure['reason'],
               **node.authority.values()}
     for v in node.vehicles:
         prefix = f'{v.member}/' if v.member else ''
@@ -95,7 +97,10 @@ def _message(node) -> tuple[int, str]:
         lost = sorted(gate.lost)
         message = (f"controller lost: {','.join(lost)} "
                    f"({','.join(node_path(*node.source_of[c]) for c in lost)}); coasting")
+    if node.failure is not None:
+        return diag.ERROR, failure_line(node.failure)
     return (diag.WARN if problem else diag.OK), message
+
 
 
 def run_summary(node) -> dict:
@@ -112,4 +117,5 @@ def run_summary(node) -> dict:
         'dropped_by_topic': flow.dropped_by_topic,
         'unacked_topics': getattr(node, 'unacked_topics', []),
         'lost_nodes': sorted(node_path(*n) for n in node.watch.ever_lost), **node.authority.values(),
+        'failure': node.failure,
     }

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from ..state_check import position_failure, vector_failure
 from ..validation import require_positive
 from . import kernel as K
 from . import layout as L
@@ -121,6 +122,10 @@ class GeoPlant:
 
     def force_eci_to_lvlh(self, force_eci_N) -> np.ndarray:
         return eci_vector_to_lvlh(np.asarray(force_eci_N, float), self.y[L.S_R_T], self.y[L.S_V_T])
+
+    def failure(self) -> str | None:
+        """Why the state cannot be stepped on (non-finite, the chaser below the Earth's surface), or None."""
+        return vector_failure(self.y, 'state') or position_failure(self.chaser_eci()[0], 'chaser')
 
     def step(self, force_lvlh_N, torque_body_N_m, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Hold the clipped commands over ``dt_s`` [s]; returns (applied force LVLH, torque body).

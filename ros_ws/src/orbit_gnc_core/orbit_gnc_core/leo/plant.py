@@ -14,6 +14,7 @@ from ..dynamics.frames import hill_dcm, hill_to_eci_state
 from ..dynamics.integrators import dop853_propagate, rk4_propagate
 from ..dynamics.kepler import elements_to_rv
 from ..saturation import saturate_thrust
+from ..state_check import position_failure, vector_failure
 from ..validation import require_choice, require_positive, require_vector
 from .fast_frames import hill_relative_from_pair
 from .fast_propagator import pack_force_model, pair_perturbation, reference_accel, rk4_chaser, \
@@ -101,6 +102,12 @@ class LeoPlant:
         """Modelled differential perturbation (chaser minus reference) [m/s^2], Hill axes."""
         a_pair = pair_perturbation(self._rv.reshape(-1), *self._packed)
         return hill_dcm(self._rv[1, :3], self._rv[1, 3:]) @ (a_pair[0] - a_pair[1])
+
+    def failure(self) -> str | None:
+        """Why the state cannot be stepped on (non-finite, a body below the Earth's surface), or None."""
+        rv = self._rv
+        return (vector_failure(rv, 'ECI state') or position_failure(rv[0, :3], 'chaser')
+                or position_failure(rv[1, :3], 'reference'))
 
     # -- stepping -----------------------------------------------------------
     def saturate(self, u_hill_N) -> np.ndarray:

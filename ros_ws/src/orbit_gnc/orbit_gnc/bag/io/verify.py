@@ -54,7 +54,7 @@ MAX_GAP_LINES = 10          # per topic; the rest is summed up in one line
 
 EXIT_COMPLETE, EXIT_CORRUPT, EXIT_INCOMPLETE = 0, 1, 3
 # The plant's ``run_state`` in its last report: only these say how many steps the run had.
-FINAL_RUN_STATES = ('complete', 'interrupted')
+FINAL_RUN_STATES = ('complete', 'interrupted', 'failed')   # failed: a plant state failed
 # A formation member's ``/orbit/...`` topic under its namespace: ``/sat1/orbit/thrust_cmd``.
 _MEMBER_TOPIC = re.compile(r'^(?:/[A-Za-z_][A-Za-z0-9_]*)+(/orbit/[A-Za-z0-9_]+)$')
 

@@ -71,6 +71,9 @@ class GeoPlantPort:
         self._x = self.plant.relative_state_lvlh()
         return {'position': f, 'attitude': tq}
 
+    def failure(self) -> str | None:
+        return self.plant.failure()
+
     def set_param(self, name: str, value) -> None:
         if name in ('max_force_N', 'max_torque_N_m'):
             setattr(self.plant, name, np.array(value))

@@ -60,6 +60,9 @@ class LeoPlantPort:
     def saturate(self, role: str, value) -> np.ndarray:
         return self.plant.saturate(value)
 
+    def failure(self) -> str | None:
+        return self.plant.failure()
+
     def set_param(self, name: str, value) -> None:
         if name == 'max_force_N':
             self.plant.max_force_N = np.array(value)
