@@ -1,0 +1,116 @@
+"""OSQP's C API through ctypes (``osqp_capi``) against osqp's Python interface: the same solver,
+so every solve and every closed loop must be the same bit for bit."""
+import numpy as np
+import osqp
+import pytest
+import scipy.sparse as sp
+
+from orbit_gnc_core.control import osqp_capi
+from orbit_gnc_core.control.osqp_problem import OsqpProblem
+from orbit_gnc_core.loop import run_loop
+from orbit_gnc_core.scenario import load_scenario
+
+SETTINGS = {'eps_abs': 1e-6, 'eps_rel': 1e-6, 'max_iter': 10000, 'polishing': False,
+            'check_termination': 10, 'verbose': False}
+
+
+def test_c_api_passes_its_checks_here():
+    assert osqp_capi.c_api() is not None, osqp_capi.c_api_unavailable()
+    assert osqp_capi.c_api_unavailable() is None
+
+
+def _random_qp(rng, n, m):
+    """P > 0, A = [I; random rows; e_0] (the last row repeats x_0: infeasible at will)."""
+    half = rng.normal(size=(n, n))
+    P = sp.csc_matrix(np.triu(half @ half.T + 0.1 * np.eye(n)))
+    A = sp.csc_matrix(np.vstack((np.eye(n), rng.normal(size=(m - 1, n)), np.eye(1, n))))
+    return P, A
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_every_solve_equals_the_python_interface(seed):
+    """Updates with infinite bounds, warm starts, an infeasible step and polishing on one seed."""
+    rng = np.random.default_rng(seed)
+    n, m = 8, 12
+    P, A = _random_qp(rng, n, m)
+    settings = {**SETTINGS, 'polishing': seed == 2}
+    lo, hi = -np.ones(n + m), np.ones(n + m)
+    c = OsqpProblem(P, A, lo, hi, settings, interface='c_api')
+    py = OsqpProblem(P, A, lo, hi, settings, interface='python')
+    assert (c.interface, py.interface) == ('c_api', 'python')
+    statuses = set()
+    for k in range(12):
+        q = rng.normal(size=n)
+        l, u = -rng.uniform(0.1, 2.0, n + m), rng.uniform(0.1, 2.0, n + m)
+        l[n + k % m] = -np.inf
+        if k == 7:     # primal infeasible: x_0 <= 0.5 (box row) and x_0 >= 1 (last row)
+            u[0], l[-1], u[-1] = 0.5, 1.0, 2.0
+        for prob in (c, py):
+            prob.update(q, l, u)
+            if k % 3:
+                prob.warm_start(np.full(n, 0.01 * k))
+        rc, rp = c.solve_raw(), py.solve_raw()
+        statuses.add(rp[0])
+        assert rc[0] == rp[0] and rc[3] == rp[3], k
+        if rp[0] == 'solved':
+            assert np.array_equal(rc[1], rp[1]) and np.array_equal(rc[2], rp[2]), k
+    assert {'solved', 'primal infeasible'} <= statuses
+
+
+def test_data_osqp_refuses_is_an_error_not_ignored():
+    """l > u: the Python interface prints OSQP's error and keeps the old data; the C path raises."""
+    P, A = sp.eye(2, format='csc'), sp.eye(2, format='csc')
+    prob = OsqpProblem(P, A, -np.ones(2), np.ones(2), SETTINGS, interface='c_api')
+    with pytest.raises(ValueError, match='refused the data'):
+        prob.update(np.zeros(2), np.array([1.0, -1.0]), np.array([0.5, 1.0]))
+
+
+def test_solution_is_a_copy_not_a_view():
+    rng = np.random.default_rng(5)
+    P, A = _random_qp(rng, 4, 2)
+    prob = OsqpProblem(P, A, -np.ones(6), np.ones(6), SETTINGS, interface='c_api')
+    prob.update(np.ones(4), -np.ones(6), np.ones(6))
+    x1 = prob.solve_raw()[1]
+    keep = x1.copy()
+    prob.update(-np.ones(4), -np.ones(6), np.ones(6))
+    prob.solve_raw()
+    assert np.array_equal(x1, keep)
+
+
+@pytest.mark.parametrize('name', ['leo_mpc', 'leo_mpc_stable'])
+def test_closed_loop_is_the_same_through_either_interface(name, monkeypatch):
+    """The paper's MPC (hard QP and its soft fallback) and the stable one (whitened and plain
+    QPs, the L1 QP): 40 steps of 60 s, the same states and commands bit for bit."""
+    runs = {}
+    for interface in ('c_api', 'python'):
+        monkeypatch.setenv('ORBIT_GNC_OSQP_INTERFACE', interface)
+        runs[interface] = run_loop(load_scenario(name), duration_s=2400.0)[0]
+    a, b = runs['c_api'], runs['python']
+    assert np.array_equal(a.blocks['x_hill'], b.blocks['x_hill'])
+    assert np.array_equal(a.blocks['u_hill_N'], b.blocks['u_hill_N'])
+    assert a.status == b.status
+    assert np.abs(a.blocks['u_hill_N']).max() > 0.1    # it manoeuvres
+
+
+def test_unknown_interface_or_setting_is_refused():
+    P, A = sp.eye(2, format='csc'), sp.eye(2, format='csc')
+    with pytest.raises(ValueError, match="OSQP interface 'cuda' is invalid"):
+        OsqpProblem(P, A, -np.ones(2), np.ones(2), SETTINGS, interface='cuda')
+    with pytest.raises(ValueError, match="OSQP setting 'eps_absolute'"):
+        OsqpProblem(P, A, -np.ones(2), np.ones(2), {'eps_absolute': 1e-3}, interface='c_api')
+    assert osqp.constant('OSQP_INFTY') == OsqpProblem(P, A, -np.ones(2), np.ones(2), SETTINGS).inf
+
+
+def test_settings_changed_after_setup_act_alike():
+    rng = np.random.default_rng(3)
+    P, A = _random_qp(rng, 6, 4)
+    lo, hi = -np.ones(10), np.ones(10)
+    probs = [OsqpProblem(P, A, lo, hi, SETTINGS, interface=i) for i in ('c_api', 'python')]
+    q = rng.normal(size=6)
+    out = []
+    for prob in probs:
+        prob.update_settings(max_iter=10, rho=0.5)
+        prob.update(q, lo, hi)
+        out.append(prob.solve_raw())
+    assert out[0][0] == out[1][0] == 'maximum iterations reached'
+    assert out[0][3] == out[1][3] == 10 and np.array_equal(out[0][1], out[1][1])
