@@ -212,6 +212,12 @@ def bench_mpc(horizons, n_steps, dt_s, with_cvxpy):
           f'per horizon ({n_steps * dt_s:.0f} s simulated)')
     print('ours = wall time of MpcController.command() [ms] (info solve_time_ms); OSQP = OSQP\'s own '
           'info.run_time of the same hard-constrained solve [ms] (info osqp_run_time_ms).')
+    from orbit_gnc_core.control import osqp_capi
+    want = os.environ.get('ORBIT_GNC_OSQP_INTERFACE', 'c_api')
+    why = osqp_capi.c_api_unavailable() if want == 'c_api' and osqp_capi.c_api() is None else None
+    print(f'OSQP interface: {want}' + (f' unavailable ({why}): python' if why else '')
+          + (' (the paper form\'s hard step compiled whole: control/mpc_fused.py)' if want == 'c_api' and not why
+             else '') + '; ORBIT_GNC_OSQP_INTERFACE=python|c_api chooses (docs/leo_mpc_overhead.md).')
     print('"nominal" = steps where the hard QP was solved (status ok); the others found it primal '
           'infeasible and also solved the soft-constrained QP, whose time OSQP\'s figure does not hold.')
     rows, cv_rows = [], []

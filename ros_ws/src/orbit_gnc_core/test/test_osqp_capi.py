@@ -77,19 +77,36 @@ def test_solution_is_a_copy_not_a_view():
     assert np.array_equal(x1, keep)
 
 
-@pytest.mark.parametrize('name', ['leo_mpc', 'leo_mpc_stable'])
-def test_closed_loop_is_the_same_through_either_interface(name, monkeypatch):
-    """The paper's MPC (hard QP and its soft fallback) and the stable one (whitened and plain
-    QPs, the L1 QP): 40 steps of 60 s, the same states and commands bit for bit."""
+@pytest.mark.parametrize('name, soft', [('leo_mpc', None), ('leo_mpc', 'l1'), ('leo_mpc_stable', None)])
+def test_closed_loop_is_the_same_through_either_interface(name, soft, monkeypatch):
+    """The paper's MPC through the compiled hard step (``mpc_fused``) on the C API, against
+    the Python interface step by step: its hard QP and soft fallback, its L1 form, and the
+    stable form (whitened and plain QPs, not fused): 40 steps of 60 s, the same states and
+    commands bit for bit."""
     runs = {}
     for interface in ('c_api', 'python'):
         monkeypatch.setenv('ORBIT_GNC_OSQP_INTERFACE', interface)
-        runs[interface] = run_loop(load_scenario(name), duration_s=2400.0)[0]
+        sc = load_scenario(name, {'controller': {'mpc': {'soft': soft}}} if soft else None)
+        runs[interface] = run_loop(sc, duration_s=2400.0)[0]
     a, b = runs['c_api'], runs['python']
     assert np.array_equal(a.blocks['x_hill'], b.blocks['x_hill'])
     assert np.array_equal(a.blocks['u_hill_N'], b.blocks['u_hill_N'])
     assert a.status == b.status
     assert np.abs(a.blocks['u_hill_N']).max() > 0.1    # it manoeuvres
+    if name == 'leo_mpc':   # both the hard QP and the path after its rejection were taken
+        assert {'ok', 'soft_constraints'} <= set(a.status), set(a.status)
+
+
+def test_the_paper_form_takes_the_fused_step_on_the_c_api(monkeypatch):
+    from orbit_gnc_core.control.cw_model import discretise_cw
+    from orbit_gnc_core.control.mpc import MpcController
+
+    model = discretise_cw(1.1e-3, 60.0, 100.0)
+    args = (model, 10, 4, [0.015] * 3, [0.08] * 3, [0.2] * 3, [0, 0, 0], [5000.0] * 3)
+    assert MpcController(*args)._fused is not None
+    assert MpcController(*args, terminal='riccati')._fused is None
+    monkeypatch.setenv('ORBIT_GNC_OSQP_INTERFACE', 'python')
+    assert MpcController(*args)._fused is None
 
 
 def test_unknown_interface_or_setting_is_refused():

@@ -30,6 +30,7 @@ from __future__ import annotations
 import copy
 import functools
 import time
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -37,7 +38,9 @@ import scipy.sparse as sp
 from ..validation import (ParameterError, require_bounds, require_choice, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
+from .mpc_fused import STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec, solver_row
 from .mpc_kernels import clipped_moves, load_state, output_bounds
+from .osqp_capi import c_api
 from .osqp_problem import OsqpProblem
 from .output import ControlOutput
 from .prediction import condensed_prediction
@@ -67,6 +70,21 @@ def mpc_defaults() -> dict:
     controller built in code and one built from a scenario start from the same values.
     """
     return copy.deepcopy(_leo_mpc_section())
+
+
+def _vector(v, n: int) -> np.ndarray:
+    """``v`` as a float64 (n,) array: itself when it is one (the per-step case), else converted."""
+    if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (n,):
+        return v
+    return np.asarray(v, dtype=float).reshape(n)
+
+
+class _Fused(NamedTuple):
+    """What the compiled hard step (``mpc_fused.hard_step``) needs besides the step's values."""
+
+    static: tuple        # hard_step's arguments up to info_f, the same every step
+    warm: np.ndarray     # the warm start buffer (also passed when there is no plan yet)
+    qp: object           # the osqp_capi.CApiQp (kept alive with its solver)
 
 
 class _Coords:
@@ -180,8 +198,27 @@ class MpcController:
         # Bound vectors reused every step: the first n_w rows (|w| <= 1) never change.
         self._l_hard = np.concatenate((-np.ones(n_w), self._y_lo_km))
         self._u_hard = np.concatenate((np.ones(n_w), self._y_hi_km))
+        self._y_free = np.empty(self._n_y)    # F [x; d], every step
+        self._q_buf = np.empty(n_w)           # the paper form's q, every step
         for c in self._coords:
             self._build_coords(c)
+        self._fused = self._build_fused()
+        # How OSQP is reached (in every command's info, so /diagnostics says it):
+        # 'c_api fused' (mpc_fused), 'c_api' or 'python' (osqp_problem).
+        self.osqp_interface = self._coords[0].hard.interface + (' fused' if self._fused else '')
+
+    def _build_fused(self):
+        """The paper form's hard step as one compiled call (``mpc_fused``), when its QP is on
+        OSQP's C API; None otherwise (the stable form, the Python interface)."""
+        hard = self._coords[0].hard
+        if self._lin is not None or hard.interface != 'c_api':
+            return None
+        qp = hard.c_api_problem
+        warm = np.empty(self._n_w)
+        static = (solver_row(c_api(), qp), self._xd, self._f_km, self._gq, self._y_free,
+                  self._y_lo_km, self._y_hi_km, self._l_hard, self._u_hard, hard.inf, self._q_buf,
+                  warm, qp.x, qp.y, qp.info_i32, qp.info_f64)
+        return _Fused(static, warm, qp)
 
     def _build_coords(self, c: _Coords):
         n_w, n_y = self._n_w, self._n_y
@@ -303,11 +340,15 @@ class MpcController:
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
         """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
         t0 = time.perf_counter()
-        x = np.asarray(x_hill, dtype=float).reshape(6)
-        a = self._no_dist if a_dist_hill is None else np.asarray(a_dist_hill, dtype=float).reshape(3)
-        if not load_state(x, a, self.feedforward and a_dist_hill is not None, self._xd):
+        x = _vector(x_hill, 6)
+        a = self._no_dist if a_dist_hill is None else _vector(a_dist_hill, 3)
+        use_a = self.feedforward and a_dist_hill is not None
+        if self._fused is not None and (self.soft != 'l1' or (self._plan is not None and self._kept)):
+            return self._command_fused(t0, x, a, use_a)
+        if not load_state(x, a, use_a, self._xd):
             return self._fallback(t0, 'non_finite_state', {})
-        y_free = self._f_km @ self._xd
+        y_free = self._y_free
+        matvec(self._f_km, self._xd, y_free)
         n_w = self._n_w
         output_bounds(self._y_lo_km, self._y_hi_km, y_free, self._l_hard, self._u_hard, n_w,
                       self._coords[0].hard.inf)
@@ -317,7 +358,8 @@ class MpcController:
         # 10^3-10^4 iterations; the hard plan is its solution whenever the penalty is exact).
         kept = self._plan is not None and self._kept
         if self._lin is None:
-            return self._solve(self._coords[0], self._gq @ y_free, lo, hi, t0, last=True,
+            matvec(self._gq, y_free, self._q_buf)
+            return self._solve(self._coords[0], self._q_buf, lo, hi, t0, last=True,
                                hard_first=self.soft != 'l1' or kept)
         q = self._lin @ self._xd
         w = self._w_free @ self._xd
@@ -337,6 +379,30 @@ class MpcController:
         if out is None:
             out = self._solve(order[1], q, lo, hi, t0, last=True, hard_first=hard_first)
         return out
+
+    def _command_fused(self, t0, x, a, use_a) -> ControlOutput:
+        """The paper form's hard QP in one compiled call (``mpc_fused.hard_step``), then, if
+        OSQP rejects it, the same fallback chain as :meth:`_solve` (same values, same order)."""
+        f = self._fused
+        plan = self._plan
+        w = np.empty(self._n_w)
+        code, status, iters, run_time, active = hard_step(
+            *f.static, x, a, use_a, f.warm if plan is None else plan, plan is not None, w)
+        if code == STEP_NOT_FINITE:
+            return self._fallback(t0, 'non_finite_state', {})
+        self.stats['solves'] += 1
+        info = {'solver_status': f.qp.status_name(status), 'iterations': iters,
+                'osqp_run_time_ms': 1e3 * run_time}
+        if code == STEP_SOLVED:
+            info['active_constraints'] = active
+            if self.soft == 'l1':
+                info['max_slack_m'] = 0.0
+            return self._accept_clipped(w, t0, 'ok', info)
+        n_w, c = self._n_w, self._coords[0]
+        lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
+        if self.soft == 'l1':
+            return self._solve_l1(c, self._q_buf, lo, hi, t0, info, True)
+        return self._solve_soft(c, self._q_buf, lo, hi, t0, info, True)
 
     def _solve(self, c: _Coords, q, lo, hi, t0, last: bool, hard_first: bool = True):
         """The chain in coordinates ``c``: the hard QP, then the soft fallback or the L1 QP
@@ -429,6 +495,7 @@ class MpcController:
             x_end = fn @ self._xd + gn @ w
             tc = self.terminal_controller
             info['terminal_set'] = bool(x_end @ tc.P @ x_end <= tc.alpha)
+        info['osqp_interface'] = self.osqp_interface
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(self.u_max_N * w[:3], status, info)
 
@@ -443,6 +510,7 @@ class MpcController:
             u = self.u_max_N * np.clip(self._plan[:3], -1.0, 1.0)
         else:
             status, u = 'zero', np.zeros(3)
+        info['osqp_interface'] = self.osqp_interface
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(u, status, info)
 

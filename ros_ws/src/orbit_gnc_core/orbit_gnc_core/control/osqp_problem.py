@@ -79,6 +79,11 @@ class OsqpProblem:
             self._prob = osqp.OSQP()
             self._prob.setup(P=P, q=q, A=A, l=l, u=u, **settings)
 
+    @property
+    def c_api_problem(self):
+        """The :class:`osqp_capi.CApiQp` behind a ``c_api`` problem (None for ``python``)."""
+        return self._c
+
     def update(self, q, l, u, clipped: bool = False) -> None:
         """New linear cost and bounds; infinite bounds allowed unless ``clipped`` says the
         caller has already clipped l, u to +-``self.inf`` (as ``OSQP.update`` clips them)."""
