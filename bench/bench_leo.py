@@ -311,13 +311,16 @@ def bench_fuel(horizons, n_steps, dt_s):
           'into the library [ms]; HiGHS own = HiGHS\'s run clock over that call (getRunTime) [ms]; milp = the '
           'same LP replayed through scipy.optimize.milp (a new model per call, as the controller did before) [ms]. '
           '"nominal" = steps with one LP (no re-plan: a plan adds the feasibility LPs of its bisection). '
-          'Ratios on nominal steps, per step, then median / p99.')
+          '"from basis" = nominal steps answered from the last optimal basis, HiGHS not called '
+          '(control/basis_resolve.py); ours, run(), HiGHS own and the ratios are over the other nominal '
+          'steps (HiGHS called), per step, then median / p99; "from basis ours" is their step time. '
+          'ORBIT_GNC_FUEL_BASIS=0 turns the basis reuse off.')
     print()
     print('| Np | quad ours med / p99 [ms] | quad OSQP med / p99 [ms] | quad ours/OSQP med | fuel nominal steps | '
           'fuel ours med / p99 [ms] | run() med / p99 [ms] | HiGHS own med / p99 [ms] | ours/own med / p99 | '
           'ours/run() med / p99 | milp med / p99 [ms] | milp/ours med | simplex iter med | plans | '
-          'fuel settle [s] / delta-v [m/s] |')
-    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
+          'fuel settle [s] / delta-v [m/s] | from basis steps | from basis ours med / p99 [ms] |')
+    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
     from orbit_gnc_core.metrics import leo_metrics
     for n_pred in horizons:
         n_ctrl = 4 if n_pred == 10 else max(1, n_pred // 4)
@@ -327,9 +330,12 @@ def bench_fuel(horizons, n_steps, dt_s):
         q_ok = np.array([o.status == 'ok' for o in q_outs])
         sc = fuel_scenario(n_pred, dt_s)
         ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
-        nominal = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
+        ok_one = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
+        basis = ok_one & np.array([o.info.get('basis_solves', 0) > 0 for o in outs])
+        nominal = ok_one & ~basis
         field = lambda key: np.array([o.info.get(key, np.nan) for o in outs])[nominal]
         ours, call, own = field('solve_time_ms'), field('solver_time_ms'), field('highs_run_time_ms')
+        ours_basis = np.array([o.info['solve_time_ms'] for o in outs])[basis]
         iters = field('simplex_iterations')
         milp = []
         for k in np.flatnonzero(nominal):
@@ -348,7 +354,8 @@ def bench_fuel(horizons, n_steps, dt_s):
               f'{med(ours):6.3f} / {pct(ours, 99):6.3f} | {med(call):6.3f} / {pct(call, 99):6.3f} | '
               f'{med(own):6.3f} / {pct(own, 99):6.3f} | {med(r_own):5.2f} / {pct(r_own, 99):5.2f} | '
               f'{med(r_call):5.2f} / {pct(r_call, 99):5.2f} | {med(milp):6.3f} / {pct(milp, 99):6.3f} | '
-              f'{med(milp / ours):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | {settle} / {m["delta_v_m_s"]:.2f} |')
+              f'{med(milp / ours):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | {settle} / {m["delta_v_m_s"]:.2f} | '
+              f'{int(basis.sum())} | {med(ours_basis):6.3f} / {pct(ours_basis, 99):6.3f} |')
     print('Target (issue 11): ours within 1.3 x the solver\'s own time at every horizon.')
 
 

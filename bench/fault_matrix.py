@@ -842,8 +842,10 @@ def _rss_kb(pid: int) -> int | None:
 
 def cell_soak(ctx: Ctx) -> Row:
     n = ctx.opts.soak_steps
-    row = Row(f'soak: leo_lqr lockstep, {n:,} steps, plant RSS sampled every 1 s')
-    la = ctx.launch('leo_lqr', '--duration', n * DT)
+    # leo_mpc: the paper's LQR (leo_lqr) diverges and its chaser meets the ground at step
+    # 9,814, where the plant stops the run (rc 1); the MPC stays physical for 1,000,000 steps.
+    row = Row(f'soak: leo_mpc lockstep, {n:,} steps, plant RSS sampled every 1 s')
+    la = ctx.launch('leo_mpc', '--duration', n * DT)
     if not wait_stepping(la, 120):
         row.fail('plant never started stepping')
     pids = node_pids(la.run_dir, PLANT)
@@ -928,7 +930,7 @@ ABOUT = {
     'unwritable_paths': '--bag, --run-dir, experiment --out under /proc: rc 2, one line',
     'full_disk': '--bag on a 2 MiB tmpfs: survives, rc 3 or 1, no traceback',
     'full_disk_composed': 'same with --record-composed: the plant runs on to the end, rc 3, no traceback',
-    'soak': 'leo_lqr for --soak-steps steps: rc 0, plant RSS flat, steps/s',
+    'soak': 'leo_mpc for --soak-steps steps: rc 0, plant RSS flat, steps/s',
 }
 
 

@@ -14,7 +14,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- pip-only: osqp, highspy, dask, distributed (no rosdep key; pip install -r requirements.txt) -->
+  <!-- pip-only: osqp, highspy, dask, distributed, llvmlite (numba's compiler, used directly by control/mpc_fused.py) (no rosdep key; pip install -r requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 

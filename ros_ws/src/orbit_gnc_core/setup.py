@@ -17,7 +17,7 @@ setup(
     # Every third-party module the package imports, by distribution name (test/test_dependencies.py
     # checks the list against the imports); package.xml holds the same as rosdep keys.
     # dask + distributed: only the PSO backend 'dask' (pso/backends.py) imports them.
-    install_requires=['setuptools', 'numpy', 'scipy', 'osqp', 'highspy', 'pyyaml', 'numba', 'matplotlib', 'tqdm',
+    install_requires=['setuptools', 'numpy', 'scipy', 'osqp', 'highspy', 'pyyaml', 'numba', 'llvmlite', 'matplotlib', 'tqdm',
                       'dask', 'distributed'],
     zip_safe=True,
     maintainer='orbit_gnc developers',

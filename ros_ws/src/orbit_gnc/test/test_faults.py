@@ -21,6 +21,10 @@ from orbit_gnc.ros.trajectory_log import load_result
 
 EXE = str(Path(sys.executable).parent / 'orbit-gnc')
 LONG_S = 600000.0  # 10,000 lockstep steps of 60 s
+# The long runs fly the paper's MPC: the paper's LQR baseline (leo_lqr, saturated by the plant)
+# diverges, and its chaser meets the ground at step 9,814, where the plant now stops the run
+# (rc 1, 'plant state failed'); before, such a run went on with a chaser inside the Earth.
+LONG_SCENARIO = 'leo_mpc'
 INTRUSION_S = 2.0  # how long the stray publisher sends [s]
 
 
@@ -59,10 +63,8 @@ def _no_tracebacks(run_dir):
 @pytest.mark.ros
 @pytest.mark.parametrize('respawn', [False, True], ids=['no_respawn', 'respawn'])
 def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
-    # leo_mpc, not leo_lqr: the saturated LQR diverges, and over 10,000 steps its chaser can
-    # reach a non-finite state (it passes through the Earth), where no controller commands.
     extra = ['--respawn'] if respawn else []
-    proc, run_dir = _launch(tmp_path, 'leo_mpc', '--duration', str(LONG_S), *extra)
+    proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), *extra)
     _wait_stepping(run_dir, proc)
     os.kill(_node_pid(run_dir, 'orbit_mpc_node'), signal.SIGKILL)
     rc, summary, err = _finish(proc)
@@ -102,7 +104,7 @@ def test_controller_killed_realtime_run_goes_on(tmp_path):
 @pytest.mark.ros
 def test_recorder_killed_run_completes_and_bag_is_recovered(tmp_path):
     bag = tmp_path / 'bag'
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), '--bag', str(bag))
+    proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), '--bag', str(bag))
     _wait_stepping(run_dir, proc)
     os.kill(_node_pid(run_dir, 'mcap_recorder_node'), signal.SIGKILL)
     rc, summary, err = _finish(proc)
@@ -118,7 +120,7 @@ def test_recorder_killed_run_completes_and_bag_is_recovered(tmp_path):
 def test_recorder_paused_loses_nothing(tmp_path):
     """SIGSTOP the recorder for 1 s: the lockstep plant waits for it, the bag is complete."""
     bag = tmp_path / 'bag'
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), '--bag', str(bag))
+    proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), '--bag', str(bag))
     _wait_stepping(run_dir, proc)
     pid = _node_pid(run_dir, 'mcap_recorder_node')
     os.kill(pid, signal.SIGSTOP)
@@ -142,7 +144,7 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
     from orbit_gnc.ros.qos import COMMAND_QOS
 
     with private_domain() as domain:
-        proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(LONG_S), '--domain-id', str(domain))
+        proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), '--domain-id', str(domain))
         _wait_stepping(run_dir, proc)
         obs = Observer(domain, 'stray_commander')
         try:
@@ -172,7 +174,7 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
 @pytest.mark.ros
 def test_launch_refuses_a_domain_that_holds_a_graph(tmp_path):
     with private_domain() as domain:
-        first, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(100 * LONG_S), '--domain-id',
+        first, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(100 * LONG_S), '--domain-id',
                                  str(domain))
         _wait_stepping(run_dir, first)
         second = subprocess.run([EXE, 'launch', 'leo_lqr', '--duration', '600', '--domain-id', str(domain)],
@@ -190,7 +192,7 @@ def test_launch_refuses_a_domain_that_holds_a_graph(tmp_path):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 @pytest.mark.parametrize('moment', ['startup', 'midrun', 'end'])
 def test_signal_stops_everything_cleanly(tmp_path, sig, moment):
-    proc, run_dir = _launch(tmp_path, 'leo_lqr', '--duration', str(100 * LONG_S if moment != 'end' else 6000.0))
+    proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(100 * LONG_S if moment != 'end' else 6000.0))
     log = run_dir / 'logs' / 'orbit_sim_node.log'
     if moment == 'startup':
         wait_until(lambda: log.exists(), 60)

@@ -6,7 +6,14 @@ HiGHS model on every call (about 1 ms at N = 10, half the step); here the model 
 and each solve changes only those bounds, so HiGHS starts from the previous optimal basis (a
 hot start: in station keeping, 0 simplex iterations). highspy is HiGHS's own Python package;
 only its public methods are used (``passModel``, ``changeRowsBounds``, ``run``,
-``getModelStatus``, ``getSolution``, ``getRunTime``, ``getInfoValue``).
+``getModelStatus``, ``getSolution``, ``getBasicVariables``, ``getBasisSolve``, ``getRunTime``,
+``getInfoValue``).
+
+Where HiGHS would stop after 0 iterations, ``run()`` is not called: the last optimal basis,
+through HiGHS's own factorisation of it (``getBasisSolve``, :mod:`.basis_resolve`), gives the
+new basic solution, which is optimal whenever it keeps every bound (the cost and the matrix
+have not changed). Only when it breaks one does HiGHS run. ``HotResult.from_basis`` says which;
+``ORBIT_GNC_FUEL_BASIS=0`` turns it off.
 
 Measured in ``bench/bench_leo.py`` (tables (c) and (e), docs/leo_frontier.md).
 """
@@ -21,6 +28,8 @@ from dataclasses import dataclass
 
 import highspy
 import numpy as np
+
+from .basis_resolve import BasisResolve
 
 _HEADER_LOCK = threading.Lock()
 _header_done = False
@@ -71,6 +80,7 @@ class HotResult:
     own_ms: float          # HiGHS's own run clock (getRunTime) over this solve [ms]
     run_call_ms: float     # wall time of the run() call into the library [ms]
     iterations: int        # simplex iterations of this solve
+    from_basis: bool = False   # the last optimal basis's solution, HiGHS not called (0, 0, 0 above)
 
 
 _STATUS = {highspy.HighsModelStatus.kOptimal: 0, highspy.HighsModelStatus.kInfeasible: 2}
@@ -106,17 +116,42 @@ class HotLp:
     True
     """
 
-    def __init__(self, lp, feasibility: bool = False):
+    def __init__(self, lp, feasibility: bool = False, reuse_basis: bool | None = None):
         self.lp = lp
         self._h = quiet_highs()
         self._h.passModel(highs_lp(lp, lp.row_lo, lp.row_hi, feasibility))
         self._rows = np.arange(6 * lp.n, dtype=np.int32)
         self._rhs = np.empty(6 * lp.n)
+        # None: on unless ORBIT_GNC_FUEL_BASIS=0 (benchmarks and the tests that compare)
+        self.reuse_basis = (os.environ.get('ORBIT_GNC_FUEL_BASIS', '1') != '0' if reuse_basis is None
+                            else bool(reuse_basis))
+        self._optimal = None      # (x, rhs) of HiGHS's last run when optimal
+        self._basis = None        # its basis as a BasisResolve, once asked for
+        self.basis_solves = 0     # solves answered from it
+
+    def _last_basis(self):
+        """HiGHS's last optimal basis as a :class:`BasisResolve` (built at the first solve after
+        the run that found it: a plan used once never pays for it); None without one."""
+        if self._basis is None and self._optimal is not None:
+            h, lp = self._h, self.lp
+            status, basic = h.getBasicVariables()
+            if status != highspy.HighsStatus.kOk:
+                self._optimal = None
+                return None
+            self._basis = BasisResolve(lp.A, lp.lb, lp.ub, lp.row_lo, lp.row_hi, *self._optimal, basic,
+                                       lambda b: h.getBasisSolve(b)[1], 6 * lp.n)
+        return self._basis
 
     def solve(self, x0, d=None) -> HotResult:
         """Solve from measured state ``x0`` [m, m/s] with disturbance ``d`` [m/s^2] held."""
         h = self._h
         rhs = self.lp.dynamics_rhs(x0, d, out=self._rhs)
+        basis = self._last_basis() if self.reuse_basis else None
+        if basis is not None:
+            x = basis.solve(rhs)
+            if x is not None:
+                self.basis_solves += 1
+                return HotResult(0, x, 'Optimal', 0.0, 0.0, 0, True)
         h.changeRowsBounds(rhs.size, self._rows, rhs, rhs)
         own0 = h.getRunTime()
         t0 = time.perf_counter()
@@ -126,5 +161,9 @@ class HotLp:
         model_status = h.getModelStatus()
         status = _STATUS.get(model_status, 1)
         x = np.asarray(h.getSolution().col_value) if status == 0 else None
-        return HotResult(status, x, h.modelStatusToString(model_status), own_ms, call_ms,
-                         int(h.getInfoValue('simplex_iteration_count')[1]))
+        # The basis is tried at the next solve only when it has held one step already (HiGHS
+        # kept it, 0 iterations): where it changes each step, trying it costs more than it saves.
+        iterations = int(h.getInfoValue('simplex_iteration_count')[1])
+        stable = x is not None and iterations == 0
+        self._optimal, self._basis = ((x, rhs.copy()) if stable else None), None
+        return HotResult(status, x, h.modelStatusToString(model_status), own_ms, call_ms, iterations)

@@ -196,6 +196,8 @@ class FuelMpcController:
                      'solver_time_ms': math.fsum(r.run_call_ms for r in solves),    # run() calls, wall
                      'highs_run_time_ms': math.fsum(r.own_ms for r in solves),      # HiGHS's own clock
                      'simplex_iterations': sum(r.iterations for r in solves),
+                     # solves answered from the last optimal basis, HiGHS not called (hot_lp)
+                     'basis_solves': sum(r.from_basis for r in solves),
                      'deadline_s': self.deadline_s,
                      'mode': 'approach' if self.approach else
                      ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')})
