@@ -86,3 +86,21 @@ def test_loop_stops_at_the_step_where_the_chaser_meets_the_ground(name):
 def test_a_nominal_run_has_no_failure():
     run = run_loop(load_scenario('leo_lqr'), duration_s=600.0)[0]
     assert run.failure is None and len(run.t_s) == 11
+
+
+def test_the_experiment_loops_stop_there_too():
+    """run_closed_loop (the experiments) and leo_robustness.run_case stop at the same step as
+    the mission loop, with the same record, on the same trajectory."""
+    from orbit_gnc_core.control.factory import make_position_controller
+    from orbit_gnc_core.experiments.leo_robustness import run_case
+    from orbit_gnc_core.leo.simulation import run_closed_loop
+
+    sc = crash_scenario('leo_lqr')
+    sc['simulation']['duration_s'] = 3600.0
+    ref = run_loop(sc)[0]
+    for traj in (run_closed_loop(sc, make_position_controller(sc)),
+                 run_case(sc, make_position_controller(sc))):
+        assert traj.failure == ref.failure
+        n = ref.failure['step']
+        assert len(traj.t_s) == n and np.array_equal(traj.x_hill, ref.blocks['x_hill'][:n])
+        assert np.array_equal(traj.x_final_hill, ref.blocks['x_hill'][n])

@@ -135,7 +135,9 @@ def _run_metrics(sc, case, kind, traj) -> dict:
     m = leo_metrics(traj.t_s, traj.x_hill, traj.u_hill_N, case['spacecraft']['mass_kg'],
                     sc['thrusters']['max_force_N'], period, case['simulation']['control_dt_s'])
     m.update({'controller': kind, 'control_dt_s': case['simulation']['control_dt_s'],
-              'reference_model': case.get('reference_model', 'j2')})
+              'reference_model': case.get('reference_model', 'j2'),
+              # the plant's state failed (inside the Earth, non-finite): the run stopped there
+              'state_failure': traj.failure})
     m['min_position_m'] = traj.x_hill[:, :3].min(axis=0).tolist()
     m['radial_violation_m'] = float(max(0.0, -m['min_radial_m']))
     m['eq17_violation_m'] = output_bound_violation_m(traj.x_hill, sc['controller']['mpc'])

@@ -121,7 +121,8 @@ def run_case(sc: dict, controller, plant=None, disturbance=None, duration_s: flo
     dt = float(sc['simulation']['control_dt_s'])
     n_steps = int(round((duration_s or sc['simulation']['duration_s']) / dt))
     t, xs, us, ucmd, stat, solve, infos = [], [], [], [], [], [], []
-    for _ in range(n_steps):
+    failure = None
+    for k in range(n_steps):
         x = plant.relative_state_hill()
         r_ref, v_ref = plant.reference_eci()
         out = controller.command(plant.t_s, x, dist.hill_accel(r_ref, v_ref, x))
@@ -134,8 +135,12 @@ def run_case(sc: dict, controller, plant=None, disturbance=None, duration_s: flo
         solve.append(out.info.get('solve_time_ms', np.nan))
         infos.append(out.info)
         plant.step(applied, dt)
+        reason = plant.failure()
+        if reason is not None:   # as run_closed_loop and the node graph: the run stops here
+            failure = {'step': k + 1, 't_s': plant.t_s, 'member': '', 'reason': reason}
+            break
     return Trajectory(np.array(t), np.array(xs), np.array(us), np.array(ucmd), stat,
-                      np.array(solve), plant.relative_state_hill(), infos)
+                      np.array(solve), plant.relative_state_hill(), infos, failure)
 
 
 # -- metrics ----------------------------------------------------------------------

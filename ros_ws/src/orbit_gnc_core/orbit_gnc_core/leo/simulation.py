@@ -20,6 +20,8 @@ class Trajectory:
     command applied over [t_k, t_k+1) (after plant saturation),
     u_cmd_N (N, 3) what the controller asked, status (N,) str,
     solve_ms (N,) controller wall time, x_final_hill (6,) at the end.
+    failure: the plant's state failed (non-finite, inside the Earth) after ``failure['step']``
+    steps, where the run stopped (``loop.first_failure``'s record); None if it never did.
     """
 
     t_s: np.ndarray
@@ -30,6 +32,7 @@ class Trajectory:
     solve_ms: np.ndarray
     x_final_hill: np.ndarray
     info: list = field(default_factory=list)
+    failure: dict | None = None
 
 
 def run_closed_loop(sc: dict, controller, duration_s: float | None = None, progress=None) -> Trajectory:
@@ -39,7 +42,7 @@ def run_closed_loop(sc: dict, controller, duration_s: float | None = None, progr
     plant port), as the node graph does; the controller's feed-forward reads the plant's
     reference orbit.
     """
-    from ..loop import control_step
+    from ..loop import control_step, first_failure
     from ..missions import get_mission
     from ..missions.leo.laws import ControllerLaw
     from ..missions.leo.plant import LeoPlantPort
@@ -51,7 +54,8 @@ def run_closed_loop(sc: dict, controller, duration_s: float | None = None, progr
     duration = require_positive('simulation.duration_s', duration_s or sc['simulation']['duration_s'])
     n_steps = int(round(duration / dt))
     t, xs, us, ucmd, stat, solve, infos = [], [], [], [], [], [], []
-    for _ in range(n_steps):
+    failure = None
+    for k in range(n_steps):
         t.append(plant.t_s)
         xs.append(plant.read('relative_state'))
         outputs, applied = control_step(mission, plant, laws, dt)
@@ -63,5 +67,8 @@ def run_closed_loop(sc: dict, controller, duration_s: float | None = None, progr
         infos.append(out.info)
         if progress is not None:
             progress.update(1)
+        failure = first_failure([('', plant)], k + 1)
+        if failure is not None:   # as the node graph: no step after it would mean anything
+            break
     return Trajectory(np.array(t), np.array(xs), np.array(us), np.array(ucmd), stat,
-                      np.array(solve), plant.read('relative_state'), infos)
+                      np.array(solve), plant.read('relative_state'), infos, failure)
