@@ -467,12 +467,24 @@ print('left at', time.time(), flush=True)
 '''
 
 
+def _at_rest(ctx: Ctx) -> str:
+    """leo_mpc_stable started at rest at the reference (a YAML in the scratch folder). An
+    intrusion makes the plant coast for thousands of steps, and the chaser drifts (about 12 km
+    from rest: drag on the chaser only). The paper's MPC, resuming there, lowers it into the
+    ground (the plant stops the run: rc 1); the stable form converges, and the cell tests the
+    refusal, not the paper's controller."""
+    path = ctx.dir / 'leo_mpc_stable_at_rest.yaml'
+    path.write_text('extends: leo_mpc_stable\nname: leo_mpc_stable_at_rest\ninitial_state_hill:\n'
+                    '  position_m: [0.0, 0.0, 0.0]\n  velocity_m_s: [0.0, 0.0, 0.0]\n')
+    return str(path)
+
+
 def _intruder(ctx: Ctx, mode: str, n: int, seconds: float, clean_tag: str | None = None):
     lease = pick_free_domain_id()
     try:
         env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
         env.pop('ROS_DOMAIN_ID', None)
-        la = ctx.launch('leo_mpc', '--duration', n * DT, '--domain-id', lease.domain_id)
+        la = ctx.launch(_at_rest(ctx), '--duration', n * DT, '--domain-id', lease.domain_id)
         ok = wait_stepping(la)
         time.sleep(0.5)
         log = open(ctx.dir / 'intruder.log', 'wb')
@@ -536,7 +548,7 @@ def cell_intruder_valid(ctx: Ctx) -> Row:
     n = 12000
     la, rc, ok, ilog = _intruder(ctx, 'valid', n, 3.0)
     res = _judge_intrusion(row, la, rc, ok, n, ilog)
-    clean = ctx.launch('leo_mpc', '--duration', n * DT, tag='clean')
+    clean = ctx.launch(_at_rest(ctx), '--duration', n * DT, tag='clean')
     crc = clean.wait()
     ref = load_result(clean.run_dir)
     if crc != 0 or ref is None:

@@ -25,6 +25,21 @@ LONG_S = 600000.0  # 10,000 lockstep steps of 60 s
 # diverges, and its chaser meets the ground at step 9,814, where the plant now stops the run
 # (rc 1, 'plant state failed'); before, such a run went on with a chaser inside the Earth.
 LONG_SCENARIO = 'leo_mpc'
+# An intrusion makes the plant coast for thousands of steps (the foreign writer's 20 s lease),
+# and the chaser drifts: from the paper's 1 km start hundreds of km along-track, from rest at the
+# reference about 12 km (drag on the chaser, none on the reference). The paper's MPC, resuming
+# 12 km out, lowers the chaser into the ground (plant state failed at step 4,912 of this test,
+# rc 1; in process from that state: step 1,501). The stable form converges from there (6 mm
+# after 8,000 steps), so the intrusion test flies it, from rest: the run tests the refusal.
+AT_REST = {'extends': 'leo_mpc_stable', 'name': 'leo_mpc_stable_at_rest',
+           'initial_state_hill': {'position_m': [0.0, 0.0, 0.0], 'velocity_m_s': [0.0, 0.0, 0.0]}}
+
+
+def _at_rest_scenario(tmp_path) -> str:
+    import yaml
+    path = tmp_path / 'leo_mpc_stable_at_rest.yaml'
+    path.write_text(yaml.safe_dump(AT_REST))
+    return str(path)
 INTRUSION_S = 2.0  # how long the stray publisher sends [s]
 
 
@@ -144,7 +159,8 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
     from orbit_gnc.ros.qos import COMMAND_QOS
 
     with private_domain() as domain:
-        proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), '--domain-id', str(domain))
+        proc, run_dir = _launch(tmp_path, _at_rest_scenario(tmp_path), '--duration', str(LONG_S),
+                                '--domain-id', str(domain))
         _wait_stepping(run_dir, proc)
         obs = Observer(domain, 'stray_commander')
         try:

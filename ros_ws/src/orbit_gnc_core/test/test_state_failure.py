@@ -104,3 +104,25 @@ def test_the_experiment_loops_stop_there_too():
         n = ref.failure['step']
         assert len(traj.t_s) == n and np.array_equal(traj.x_hill, ref.blocks['x_hill'][:n])
         assert np.array_equal(traj.x_final_hill, ref.blocks['x_hill'][n])
+
+
+# The state the chaser drifted to while an intruder made the plant coast 3,700 steps from rest
+# (bench/fault_matrix.py intruder_valid on leo_mpc, 2026-12-22): 11.8 km along-track, drifting.
+AFTER_COAST = {'position_m': [-122.200268, 11789.4930, -2.84603097],
+               'velocity_m_s': [1.17815847e-02, 1.70730924e-01, 1.51133457e-03]}
+
+
+def test_after_a_long_coast_the_papers_mpc_crashes_and_the_stable_and_fuel_mpcs_converge():
+    """The paper's MPC cannot recover from 12 km: it lowers the chaser into the ground, and the
+    run stops there, named. The stable form and the fuel MPC bring it back (docs/leo_stable_mpc.md)."""
+    out = {}
+    for name in ('leo_mpc', 'leo_mpc_stable', 'leo_mpc_fuel'):
+        sc = load_scenario(name)
+        sc['initial_state_hill'] = dict(AFTER_COAST)
+        out[name] = run_loop(sc, duration_s=60.0 * 4000)[0]
+    crash = out['leo_mpc'].failure
+    assert crash is not None and crash['step'] < 2000 and 'below the Earth surface' in crash['reason']
+    for name in ('leo_mpc_stable', 'leo_mpc_fuel'):
+        run = out[name]
+        assert run.failure is None and len(run.t_s) == 4001
+        assert np.linalg.norm(run.blocks['x_hill'][-1, :3]) < 10.0, name
