@@ -279,7 +279,8 @@ def _ctrl_kill(ctx: Ctx, respawn: bool, rate: float | None) -> Row:
         if respawn:
             if s['respawns'] < 1:
                 row.fail('no respawn')
-            if not res.get('recoveries', 0) >= 1:
+            # resumed: a recovery after a timeout, or a respawn quick enough that nothing timed out
+            if not (res.get('recoveries', 0) >= 1 or (s['coast_steps'] == 0 and s['controller_timeouts'] == 0)):
                 row.fail('control did not resume (recoveries 0)')
             # control resumed: thrust applied (coasting applies none) in the last 10 % of steps
             u = res.get('u_hill_N')
