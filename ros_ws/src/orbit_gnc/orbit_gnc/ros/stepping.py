@@ -77,7 +77,11 @@ class RealtimeStepping:
                 if self.steps > 0 and name not in self.gate.lost:
                     self.gate.lost.add(name)
                     self.gate.timeouts += 1
-                    self.logger.warn(f'{name} command stale or missing: coasting')
+                    why = ('missing' if cmd is None else
+                           f'stale: its latest answers t = {cmd[0] * 1e-9:g} s, '
+                           f'{(t_ns - cmd[0]) * 1e-9:g} s behind t = {t_s:g} s '
+                           f'(stale_timeout_s {self.stale_timeout_s:g})')
+                    self.logger.warn(f'{name} command {why}: coasting')
             else:
                 out[name] = cmd[1]
                 if name in self.gate.lost:
