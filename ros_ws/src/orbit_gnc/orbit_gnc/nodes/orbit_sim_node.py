@@ -64,6 +64,7 @@ class OrbitSimNode(Node):
             plant.warm_up(self.dt_s)   # numba compiles now, not on the first (timed) step
             self.vehicles.append(Vehicle(self, member, plant, self.flow, p['controllers'],
                                          self._on_command, self._on_malformed))
+        self.named_plants = [(v.member, v.plant) for v in self.vehicles]   # asked after each step
         self.controllers = [c for v in self.vehicles for c in v.controllers]
         self.vehicle_of = {c: v for v in self.vehicles for c in v.controllers}
         self.checkers = {c: v.checkers[c] for v in self.vehicles for c in v.controllers}
@@ -287,7 +288,7 @@ class OrbitSimNode(Node):
             applied = v.plant.step(held, self.dt_s)
             self.record.append(v, applied)
         self.k += 1
-        self.failure = first_failure([(v.member, v.plant) for v in self.vehicles], self.k)
+        self.failure = first_failure(self.named_plants, self.k)
         if self.failure is not None:
             self.get_logger().error(failure_line(self.failure))
 

@@ -38,7 +38,7 @@ import scipy.sparse as sp
 from ..validation import (ParameterError, require_bounds, require_choice, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
-from .mpc_fused import STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec, solver_row
+from .mpc_fused import ACTIVE_TOL, STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec, shift_plan, solver_row
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 from .osqp_capi import c_api
 from .osqp_problem import OsqpProblem
@@ -394,15 +394,10 @@ class MpcController:
         info = {'solver_status': f.qp.status_name(status), 'iterations': iters,
                 'osqp_run_time_ms': 1e3 * run_time}
         if code == STEP_SOLVED:
-            info['active_constraints'] = active
-            if self.soft == 'l1':
-                info['max_slack_m'] = 0.0
-            return self._accept_clipped(w, t0, 'ok', info)
-        n_w, c = self._n_w, self._coords[0]
-        lo, hi = self._l_hard[n_w:], self._u_hard[n_w:]
-        if self.soft == 'l1':
-            return self._solve_l1(c, self._q_buf, lo, hi, t0, info, True)
-        return self._solve_soft(c, self._q_buf, lo, hi, t0, info, True)
+            return self._hard_accepted(w, active, t0, info)
+        n_w = self._n_w
+        return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
+                                t0, info, True)
 
     def _solve(self, c: _Coords, q, lo, hi, t0, last: bool, hard_first: bool = True):
         """The chain in coordinates ``c``: the hard QP, then the soft fallback or the L1 QP
@@ -422,12 +417,20 @@ class MpcController:
         info = {'solver_status': status, 'iterations': iterations, 'osqp_run_time_ms': 1e3 * run_time_s}
         if status in ACCEPTED:
             w_clipped = np.empty(n_w)
-            finite, active = clipped_moves(c.moves(w), y, 1e-7, w_clipped)
+            finite, active = clipped_moves(c.moves(w), y, ACTIVE_TOL, w_clipped)
             if finite:
-                info['active_constraints'] = active
-                if self.soft == 'l1':
-                    info['max_slack_m'] = 0.0
-                return self._accept_clipped(w_clipped, t0, 'ok', info)
+                return self._hard_accepted(w_clipped, active, t0, info)
+        return self._after_hard(c, q, lo, hi, t0, info, last)
+
+    def _hard_accepted(self, w_clipped, active: int, t0, info) -> ControlOutput:
+        """The hard QP's plan (clipped), with ``active`` constraints: the step's command."""
+        info['active_constraints'] = active
+        if self.soft == 'l1':
+            info['max_slack_m'] = 0.0
+        return self._accept_clipped(w_clipped, t0, 'ok', info)
+
+    def _after_hard(self, c, q, lo, hi, t0, info, last):
+        """The hard QP was rejected: the L1 QP (``soft: l1``) or the soft fallback."""
         if self.soft == 'l1':
             return self._solve_l1(c, q, lo, hi, t0, info, last)
         return self._solve_soft(c, q, lo, hi, t0, info, last)
@@ -516,10 +519,8 @@ class MpcController:
 
     def _shifted_plan(self) -> np.ndarray:
         """The previous plan one step on: moves 2..Nc, the last one held."""
-        plan = self._plan
-        shifted = np.empty_like(plan)
-        shifted[:-3] = plan[3:]
-        shifted[-3:] = plan[-3:]
+        shifted = np.empty_like(self._plan)
+        shift_plan(self._plan, shifted)
         return shifted
 
     def plan_cost(self, x_hill, a_dist_hill=None) -> float:

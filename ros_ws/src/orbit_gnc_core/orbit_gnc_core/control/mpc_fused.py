@@ -74,6 +74,16 @@ def matvec(a, x, out):
 
 
 @njit(cache=True)
+def shift_plan(plan, out):
+    """out = the plan one step on: moves 2..Nc, the last one held (the warm start)."""
+    n = plan.shape[0]
+    for i in range(n - 3):
+        out[i] = plan[i + 3]
+    for i in range(n - 3, n):
+        out[i] = plan[i]
+
+
+@njit(cache=True)
 def hard_step(solver, xd, f_km, gq, y_free, y_lo, y_hi, lower, upper, inf, q, warm, sol_x, sol_y,
               info_i, info_f, x, a, use_a, plan, have_plan, w_out):
     """One hard-QP step of the paper form; returns (code, status_val, iterations, run_time_s, active).
@@ -93,10 +103,7 @@ def hard_step(solver, xd, f_km, gq, y_free, y_lo, y_hi, lower, upper, inf, q, wa
     handle = solver[3]
     _call4(solver[0], handle, q.ctypes.data, lower.ctypes.data, upper.ctypes.data)
     if have_plan:
-        for i in range(n_w - 3):      # the previous plan one step on, the last move held
-            warm[i] = plan[i + 3]
-        for i in range(n_w - 3, n_w):
-            warm[i] = plan[i]
+        shift_plan(plan, warm)
         _call3(solver[1], handle, warm.ctypes.data, 0)
     _call1(solver[2], handle)
     status = info_i[solver[4]]

@@ -132,7 +132,7 @@ class CApiQp:
                          ctypes.addressof(buf))
         if flag != 0 or not solver:
             raise RuntimeError(f'osqp_setup failed with error flag {flag}')
-        self._solver = solver
+        self._solver_ptr = solver   # the OSQPSolver* osqp_setup gave (ours to free)
         self.handle = ctypes.cast(solver, ctypes.c_void_p).value
         if 'rho' in settings:
             lib.update_rho(self.handle, float(settings['rho']))

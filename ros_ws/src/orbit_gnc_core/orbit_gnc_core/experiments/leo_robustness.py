@@ -37,6 +37,7 @@ from ..control.mpc import MpcController
 from ..leo.disturbance import DisturbanceModel
 from ..leo.plant import LeoPlant
 from ..leo.simulation import Trajectory
+from ..loop import first_failure
 from ..metrics import SETTLE_RADIUS_M, delta_v_m_s, settle_time_s
 from ..scenario import deep_merge, load_scenario
 
@@ -135,9 +136,8 @@ def run_case(sc: dict, controller, plant=None, disturbance=None, duration_s: flo
         solve.append(out.info.get('solve_time_ms', np.nan))
         infos.append(out.info)
         plant.step(applied, dt)
-        reason = plant.failure()
-        if reason is not None:   # as run_closed_loop and the node graph: the run stops here
-            failure = {'step': k + 1, 't_s': plant.t_s, 'member': '', 'reason': reason}
+        failure = first_failure([('', plant)], k + 1)
+        if failure is not None:   # as run_closed_loop and the node graph: the run stops here
             break
     return Trajectory(np.array(t), np.array(xs), np.array(us), np.array(ucmd), stat,
                       np.array(solve), plant.relative_state_hill(), infos, failure)
