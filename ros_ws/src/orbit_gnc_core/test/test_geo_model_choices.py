@@ -7,6 +7,7 @@
   docs/geo_model_choices.md.
 * The lane kernel (``geo.lanes``) returns the scalar reference's numbers bit for bit.
 """
+import math
 import warnings
 
 import numpy as np
@@ -137,6 +138,43 @@ def test_lane_kernel_equals_scalar_reference_bit_for_bit(sc, with_attitude):
     part = simulate_arrays(y0[5:17], params[5:17], **kw)
     for a, b in zip(part, new):
         assert np.array_equal(a, b[5:17], equal_nan=True)
+
+
+def _settle_angle_just_below(alpha_rad):
+    """A settle angle [deg] whose math.radians lies just below ``alpha_rad`` (within 1e-15 rad)."""
+    deg = math.degrees(alpha_rad)
+    while math.radians(deg) >= alpha_rad:
+        deg = np.nextafter(deg, 0.0)
+    return float(deg)
+
+
+def test_lane_settle_test_near_the_threshold_equals_the_scalar_acos(sc):
+    """The lanes decide alpha > settle angle on cos(alpha/2) and call acos only within
+    lanes.SETTLE_BAND of the threshold.  A settle angle just below a run's alpha at the
+    step after which its alpha stays lower puts that lane in the band at its last
+    unsettled step: the settle times still equal the scalar kernel's bit for bit."""
+    y0, params = _mixed_batch(sc, per_model=6)
+    kw = dict(mu=3.986012e14, dt_s=1.0, duration_s=400.0, record_every=1, approach_radius_m=100.0,
+              diverge_radius_m=1e8)
+    ref = simulate_arrays(y0, params, kernel='scalar', settle_angle_deg=1.0, **kw)
+    alpha = ref[2][:, :, L.R_ATT_ERR]                       # rad, (run, step)
+    cases = 0
+    for run in np.flatnonzero(np.isfinite(alpha[:, -1]) & (alpha[:, 0] > 0.05)):
+        tail_max = np.maximum.accumulate(alpha[run, ::-1])[::-1]   # max over steps >= k
+        k = next((k for k in range(100, 300) if alpha[run, k] > tail_max[k + 1]), None)
+        if k is None:
+            continue
+        settle_deg = _settle_angle_just_below(alpha[run, k])
+        assert math.radians(settle_deg) > tail_max[k + 1]
+        a = simulate_arrays(y0, params, kernel='scalar', settle_angle_deg=settle_deg, **kw)
+        b = simulate_arrays(y0, params, settle_angle_deg=settle_deg, **kw)
+        assert a[1][run, L.M_ATT_SETTLE_TIME] == k + 1.0    # the band step decided it
+        for u, v in zip(a, b):
+            assert np.array_equal(u, v, equal_nan=True)
+        cases += 1
+        if cases == 3:
+            break
+    assert cases == 3
 
 
 def test_variation_metrics_count_command_swings(sc):

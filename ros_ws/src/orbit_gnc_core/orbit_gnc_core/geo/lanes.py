@@ -10,9 +10,10 @@ lane-major arrays ``(row, lane)``:
 * runs are grouped by model (coupling code, attitude-law code, omega_RI reading), so the
   branches on the model are taken once per block of :data:`LANES` runs, never per run;
   a short last block repeats its first run in the empty lanes and drops their results;
-* every loop over lanes is straight-line arithmetic (selects, not branches) that LLVM
-  vectorises; ``acos``, ``asin`` and ``atan2`` (libm, not vectorisable bit for bit) are
-  one small scalar loop per step;
+* every loop over lanes is straight-line arithmetic (selects, not branches, not numba's
+  builtin min/max, flat loops over a block's rows) that LLVM vectorises; ``asin`` and
+  ``atan2`` (libm, not vectorisable bit for bit) are one small scalar loop per step, and
+  ``acos`` runs only where the angle itself is needed (:data:`SETTLE_BAND`);
 * a diverged run is frozen where the scalar kernel returns (its state, metrics and
   records stop there); a block ends when all its runs have diverged;
 * a block of at most :data:`SCALAR_MAX_RUNS` runs (a small batch of mixed models, e.g. the
@@ -36,17 +37,64 @@ from .kernel import _run_one
 LANES = 16    # runs per block (>= 16: LLVM vectorises a loop of fewer trips only without alias checks)
 W = LANES     # arrays are lane-major and flat: entry (row, lane) at row * W + lane
 # a block holding this many runs or fewer runs them one at a time on the scalar kernel
-# (same numbers; 16 lanes cost about as much as 4 scalar runs, measured)
-SCALAR_MAX_RUNS = 4
+# (same numbers; a block of 16 lanes costs about as much as 3-4 scalar runs:
+# docs/geo_model_choices.md, section 4)
+SCALAR_MAX_RUNS = 3
 
 # rows of the per-lane status block ST
 _ST_ALIVE, _ST_T_OUT, _ST_T_UNS = 0, 1, 2
 _ST_PF = 3      # previous step's force (3) and torque (3): the variation metrics
-_N_ST = 9
+_ST_C_FINAL = 9     # cos(alpha/2) of the last live step (NaN: none yet): M_FINAL_ATT_ERR at the end
+_ST_BAND = 10       # 1: this step's cos(alpha/2) lies in the settle band, acos decides
+_N_ST = 11
 # rows of the rotation scratch AB: A_BR row-major (9), then omega_RI y, z, d/dt omega_RI y
 _AB_WRI1, _AB_WRI2, _AB_WRID = 9, 10, 11
 _N_AB = 12
+# lane rows of the command block C after layout's N_CTL rows: the held force over the mass
+# [m/s^2], formed once per control evaluation (a step's four RK4 stages share it, the same
+# quotient the scalar kernel forms at each stage)
+_C_ACC_X = L.N_CTL
+_N_C = L.N_CTL + 3
 _DEG = 180.0
+
+
+# The principal angle alpha = 2 acos(c), c = min(1, cos(alpha/2)) (the scalar kernel's formula).
+# The lanes keep c in row C_ALPHA and call acos (libm, ~10 ns) only where alpha itself is
+# needed: a record, the final error, and a settle test within SETTLE_BAND of the threshold.
+# Outside that band the test alpha > s is c < cos(s/2): acos is decreasing with slope of
+# magnitude >= 1 and libm's acos is within an ulp (~1e-16) of it, far inside 1e-9, so the
+# comparison gives the same answer as comparing libm's alpha (test_geo_model_choices).
+SETTLE_BAND = 1e-9
+
+
+@njit(cache=True, inline='always')
+def _alpha(c):
+    return 2.0 * math.acos(c)
+
+
+@njit(cache=True)
+def _settle_band(settle_angle_rad):
+    """(c_lo, c_hi): c < c_lo is alpha > settle_angle_rad for sure, c > c_hi is not."""
+    c = math.cos(0.5 * settle_angle_rad)
+    return c - SETTLE_BAND, c + SETTLE_BAND
+
+
+# numba's builtin min/max (Python's rule: keep the first unless the second compares
+# greater / less) as plain selects: the builtins keep LLVM from vectorising a loop over lanes
+@njit(cache=True, inline='always')
+def _max(a, b):
+    return b if b > a else a
+
+
+@njit(cache=True, inline='always')
+def _min(a, b):
+    return b if b < a else a
+
+
+@njit(cache=True, inline='always')
+def _clip(v, lim):
+    """min(max(v, -lim), lim), the same value in every case (NaN included)."""
+    return _min(_max(v, -lim), lim)
 
 
 @njit(cache=True, inline='always', error_model='numpy')
@@ -62,9 +110,9 @@ def _rhs_lane(Y, j, P, C, mu, with_att, paper, D):
     kt = -mu / (nt * nt * nt)
     kc = mu / (nc * nc * nc)
     D[L.S_RHO_X * W + j] = Y[L.S_RHOD_X * W + j]; D[L.S_RHO_Y * W + j] = Y[L.S_RHOD_Y * W + j]; D[L.S_RHO_Z * W + j] = Y[L.S_RHOD_Z * W + j]
-    ax = kt * rtx + kc * rcx - fx / m
-    ay = kt * rty + kc * rcy - fy / m
-    az = kt * rtz + kc * rcz - fz / m
+    ax = kt * rtx + kc * rcx - C[_C_ACC_X * W + j]              # fx / m
+    ay = kt * rty + kc * rcy - C[(_C_ACC_X + 1) * W + j]
+    az = kt * rtz + kc * rcz - C[(_C_ACC_X + 2) * W + j]
     D[L.S_RT_X * W + j] = Y[L.S_VT_X * W + j]; D[L.S_RT_Y * W + j] = Y[L.S_VT_Y * W + j]; D[L.S_RT_Z * W + j] = Y[L.S_VT_Z * W + j]
     D[L.S_VT_X * W + j] = kt * rtx; D[L.S_VT_Y * W + j] = kt * rty; D[L.S_VT_Z * W + j] = kt * rtz
     if not with_att:
@@ -177,10 +225,12 @@ def _force_lane(Y, j, P, with_lever, C, AB):
         mz -= a02 * dx + a12 * dyy + a22 * dz
         vz -= a02 * ux + a12 * uy + a22 * uz
     fmax = P[L.P_THRUST_MAX * W + j]
-    fx = min(max(P[L.P_KPF_X * W + j] * mx + P[L.P_KDF_X * W + j] * vx, -fmax), fmax)
-    fy = min(max(P[L.P_KPF_Y * W + j] * my + P[L.P_KDF_Y * W + j] * vy, -fmax), fmax)
-    fz = min(max(P[L.P_KPF_Z * W + j] * mz + P[L.P_KDF_Z * W + j] * vz, -fmax), fmax)
+    fx = _clip(P[L.P_KPF_X * W + j] * mx + P[L.P_KDF_X * W + j] * vx, fmax)
+    fy = _clip(P[L.P_KPF_Y * W + j] * my + P[L.P_KDF_Y * W + j] * vy, fmax)
+    fz = _clip(P[L.P_KPF_Z * W + j] * mz + P[L.P_KDF_Z * W + j] * vz, fmax)
     C[L.C_F_X * W + j] = fx; C[L.C_F_Y * W + j] = fy; C[L.C_F_Z * W + j] = fz
+    m = P[L.P_MASS * W + j]
+    C[_C_ACC_X * W + j] = fx / m; C[(_C_ACC_X + 1) * W + j] = fy / m; C[(_C_ACC_X + 2) * W + j] = fz / m
     C[L.C_RANGE * W + j] = math.sqrt(mx * mx + my * my + mz * mz)
     # kernel._orbital at the step state, with this force (the torque law's omega_RI)
     rx = Y[L.S_RT_X * W + j] - Y[L.S_RHO_X * W + j]; ry = Y[L.S_RT_Y * W + j] - Y[L.S_RHO_Y * W + j]
@@ -203,11 +253,9 @@ def _force_lane(Y, j, P, with_lever, C, AB):
     AB[7 * W + j] = a20 * yx + a21 * yy + a22 * yz
     AB[8 * W + j] = a20 * zx + a21 * zy + a22 * zz
     AB[_AB_WRI1 * W + j] = -h / (r * r)
-    w2 = 0.0
-    if P[L.P_WRI_THRUST * W + j] != 0.0:
-        a_h = (fx * hx + fy * hy + fz * hz) / (h * P[L.P_MASS * W + j])
-        w2 = -r * a_h / h
-    AB[_AB_WRI2 * W + j] = w2
+    # computed on every lane and selected: a branch here keeps LLVM from vectorising the loop
+    a_h = (fx * hx + fy * hy + fz * hz) / (h * P[L.P_MASS * W + j])
+    AB[_AB_WRI2 * W + j] = -r * a_h / h if P[L.P_WRI_THRUST * W + j] != 0.0 else 0.0
 
 
 @njit(cache=True, error_model='numpy')
@@ -225,13 +273,17 @@ def _control_block(Y, P, with_att, lever, quaternion, C, E, AB):
             mx = Y[L.S_RHO_X * W + j]; my = Y[L.S_RHO_Y * W + j]; mz = Y[L.S_RHO_Z * W + j]
             vx = Y[L.S_RHOD_X * W + j]; vy = Y[L.S_RHOD_Y * W + j]; vz = Y[L.S_RHOD_Z * W + j]
             fmax = P[L.P_THRUST_MAX * W + j]
-            C[L.C_F_X * W + j] = min(max(P[L.P_KPF_X * W + j] * mx + P[L.P_KDF_X * W + j] * vx, -fmax), fmax)
-            C[L.C_F_Y * W + j] = min(max(P[L.P_KPF_Y * W + j] * my + P[L.P_KDF_Y * W + j] * vy, -fmax), fmax)
-            C[L.C_F_Z * W + j] = min(max(P[L.P_KPF_Z * W + j] * mz + P[L.P_KDF_Z * W + j] * vz, -fmax), fmax)
+            C[L.C_F_X * W + j] = _clip(P[L.P_KPF_X * W + j] * mx + P[L.P_KDF_X * W + j] * vx, fmax)
+            C[L.C_F_Y * W + j] = _clip(P[L.P_KPF_Y * W + j] * my + P[L.P_KDF_Y * W + j] * vy, fmax)
+            C[L.C_F_Z * W + j] = _clip(P[L.P_KPF_Z * W + j] * mz + P[L.P_KDF_Z * W + j] * vz, fmax)
             C[L.C_RANGE * W + j] = math.sqrt(mx * mx + my * my + mz * mz)
             for k in range(L.C_T_X, L.N_CTL):
                 if k != L.C_RANGE:
                     C[k * W + j] = 0.0
+            C[L.C_ALPHA * W + j] = 1.0          # cos(alpha/2) of alpha = 0
+            m = P[L.P_MASS * W + j]
+            C[_C_ACC_X * W + j] = C[L.C_F_X * W + j] / m; C[(_C_ACC_X + 1) * W + j] = C[L.C_F_Y * W + j] / m
+            C[(_C_ACC_X + 2) * W + j] = C[L.C_F_Z * W + j] / m
             E[L.E_PHI * W + j] = 0.0; E[L.E_THETA * W + j] = 0.0; E[L.E_PSI * W + j] = 0.0
         return
     # omega_BR, the principal angle's cosine, the asin argument (vectorised)
@@ -242,11 +294,10 @@ def _control_block(Y, P, with_att, lever, quaternion, C, E, AB):
         C[L.C_WBR_Z * W + j] = Y[L.S_W_Z * W + j] - (AB[7 * W + j] * w1 + AB[8 * W + j] * w2)
         tr = AB[0 * W + j] + AB[4 * W + j] + AB[8 * W + j]
         AB[_AB_WRID * W + j] = tr
-        C[L.C_ALPHA * W + j] = 0.5 * math.sqrt(max(0.0, 1.0 + tr))      # c4 until the scalar loop
-        E[L.E_THETA * W + j] = min(1.0, max(-1.0, -AB[2 * W + j]))           # s until the scalar loop
+        C[L.C_ALPHA * W + j] = _min(1.0, 0.5 * math.sqrt(_max(0.0, 1.0 + tr)))   # cos(alpha/2): see _alpha
+        E[L.E_THETA * W + j] = _min(1.0, _max(-1.0, -AB[2 * W + j]))           # s until the scalar loop
     # libm, one lane at a time (bit for bit the scalar kernel's calls)
     for j in range(W):
-        C[L.C_ALPHA * W + j] = 2.0 * math.acos(min(1.0, C[L.C_ALPHA * W + j]))
         E[L.E_PHI * W + j] = math.atan2(AB[5 * W + j], AB[8 * W + j])
         E[L.E_THETA * W + j] = math.asin(E[L.E_THETA * W + j])
         E[L.E_PSI * W + j] = math.atan2(AB[1 * W + j], AB[0 * W + j])
@@ -258,27 +309,55 @@ def _control_block(Y, P, with_att, lever, quaternion, C, E, AB):
     if quaternion:
         for j in range(W):
             tr = AB[_AB_WRID * W + j]
-            c4 = 0.5 * math.sqrt(max(0.0, 1.0 + tr))
+            c4 = 0.5 * math.sqrt(_max(0.0, 1.0 + tr))
             if c4 > 1e-6:
                 k = 1.0 / (2.0 * c4)
                 ex = -(AB[5 * W + j] - AB[7 * W + j]) * k
                 ey = -(AB[6 * W + j] - AB[2 * W + j]) * k
                 ez = -(AB[1 * W + j] - AB[3 * W + j]) * k
             else:
-                ex = -2.0 * math.sqrt(max(0.0, (1.0 + 2.0 * AB[0 * W + j] - tr) / 4.0))
-                ey = -2.0 * math.sqrt(max(0.0, (1.0 + 2.0 * AB[4 * W + j] - tr) / 4.0))
-                ez = -2.0 * math.sqrt(max(0.0, (1.0 + 2.0 * AB[8 * W + j] - tr) / 4.0))
+                ex = -2.0 * math.sqrt(_max(0.0, (1.0 + 2.0 * AB[0 * W + j] - tr) / 4.0))
+                ey = -2.0 * math.sqrt(_max(0.0, (1.0 + 2.0 * AB[4 * W + j] - tr) / 4.0))
+                ez = -2.0 * math.sqrt(_max(0.0, (1.0 + 2.0 * AB[8 * W + j] - tr) / 4.0))
             tmax = P[L.P_TORQUE_MAX * W + j]
-            C[L.C_T_X * W + j] = min(max(P[L.P_KPT_X * W + j] * ex - P[L.P_KDT_X * W + j] * C[L.C_WBR_X * W + j], -tmax), tmax)
-            C[L.C_T_Y * W + j] = min(max(P[L.P_KPT_Y * W + j] * ey - P[L.P_KDT_Y * W + j] * C[L.C_WBR_Y * W + j], -tmax), tmax)
-            C[L.C_T_Z * W + j] = min(max(P[L.P_KPT_Z * W + j] * ez - P[L.P_KDT_Z * W + j] * C[L.C_WBR_Z * W + j], -tmax), tmax)
+            C[L.C_T_X * W + j] = _clip(P[L.P_KPT_X * W + j] * ex - P[L.P_KDT_X * W + j] * C[L.C_WBR_X * W + j], tmax)
+            C[L.C_T_Y * W + j] = _clip(P[L.P_KPT_Y * W + j] * ey - P[L.P_KDT_Y * W + j] * C[L.C_WBR_Y * W + j], tmax)
+            C[L.C_T_Z * W + j] = _clip(P[L.P_KPT_Z * W + j] * ez - P[L.P_KDT_Z * W + j] * C[L.C_WBR_Z * W + j], tmax)
     else:
         for j in range(W):
             ex = -E[L.E_PHI * W + j]; ey = -E[L.E_THETA * W + j]; ez = -E[L.E_PSI * W + j]
             tmax = P[L.P_TORQUE_MAX * W + j]
-            C[L.C_T_X * W + j] = min(max(P[L.P_KPT_X * W + j] * ex - P[L.P_KDT_X * W + j] * C[L.C_WBR_X * W + j], -tmax), tmax)
-            C[L.C_T_Y * W + j] = min(max(P[L.P_KPT_Y * W + j] * ey - P[L.P_KDT_Y * W + j] * C[L.C_WBR_Y * W + j], -tmax), tmax)
-            C[L.C_T_Z * W + j] = min(max(P[L.P_KPT_Z * W + j] * ez - P[L.P_KDT_Z * W + j] * C[L.C_WBR_Z * W + j], -tmax), tmax)
+            C[L.C_T_X * W + j] = _clip(P[L.P_KPT_X * W + j] * ex - P[L.P_KDT_X * W + j] * C[L.C_WBR_X * W + j], tmax)
+            C[L.C_T_Y * W + j] = _clip(P[L.P_KPT_Y * W + j] * ey - P[L.P_KDT_Y * W + j] * C[L.C_WBR_Y * W + j], tmax)
+            C[L.C_T_Z * W + j] = _clip(P[L.P_KPT_Z * W + j] * ez - P[L.P_KDT_Z * W + j] * C[L.C_WBR_Z * W + j], tmax)
+
+
+@njit(cache=True, error_model='numpy')
+def _stage(Y, K, h, YS):
+    """YS = Y + h K: one flat loop (a loop per state row would re-check aliasing per row: 3x slower)."""
+    for i in range(L.N_STATE * W):
+        YS[i] = Y[i] + h * K[i]
+
+
+@njit(cache=True, error_model='numpy')
+def _advance(Y, K1, K2, K3, K4, ST, sixth, with_att):
+    """The RK4 update of the live lanes, then their quaternion renormalised (selects, flat loops)."""
+    for k in range(L.N_STATE):
+        for j in range(W):
+            i = k * W + j
+            y = Y[i]
+            v = y + sixth * (K1[i] + 2.0 * K2[i] + 2.0 * K3[i] + K4[i])
+            Y[i] = v if ST[_ST_ALIVE * W + j] != 0.0 else y
+    if not with_att:
+        return
+    for j in range(W):
+        q0 = Y[L.S_Q1 * W + j]; q1 = Y[L.S_Q2 * W + j]; q2 = Y[L.S_Q3 * W + j]; q3 = Y[L.S_Q4 * W + j]
+        qn = math.sqrt(q0 ** 2 + q1 ** 2 + q2 ** 2 + q3 ** 2)
+        alive = ST[_ST_ALIVE * W + j] != 0.0
+        Y[L.S_Q1 * W + j] = q0 / qn if alive else q0
+        Y[L.S_Q2 * W + j] = q1 / qn if alive else q1
+        Y[L.S_Q3 * W + j] = q2 / qn if alive else q2
+        Y[L.S_Q4 * W + j] = q3 / qn if alive else q3
 
 
 @njit(cache=True, error_model='numpy')
@@ -297,11 +376,13 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
     quaternion = P[L.P_ATT_LAW * W] == L.ATT_QUATERNION
     K1 = np.empty(L.N_STATE * W); K2 = np.empty(L.N_STATE * W); K3 = np.empty(L.N_STATE * W)
     K4 = np.empty(L.N_STATE * W); YS = np.empty(L.N_STATE * W)
-    C = np.empty(L.N_CTL * W); E = np.empty(L.N_EULER * W); AB = np.empty(_N_AB * W)
-    CS = np.empty(L.N_CTL * W); ES = np.empty(L.N_EULER * W); ABS = np.empty(_N_AB * W)
+    C = np.empty(_N_C * W); E = np.empty(L.N_EULER * W); AB = np.empty(_N_AB * W)
+    CS = np.empty(_N_C * W); ES = np.empty(L.N_EULER * W); ABS = np.empty(_N_AB * W)
     MET = np.zeros(L.N_METRICS * W); ST = np.empty(_N_ST * W)
     for j in range(W):
         ST[_ST_ALIVE * W + j] = 1.0; ST[_ST_T_OUT * W + j] = -dt; ST[_ST_T_UNS * W + j] = -dt
+        ST[_ST_C_FINAL * W + j] = np.nan
+    c_lo, c_hi = _settle_band(settle_angle_rad)
     inf = math.inf
     half = 0.5 * dt
     sixth = dt / 6.0
@@ -310,6 +391,8 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
         t = step * dt
         last = step == n_steps
         _control_block(Y, P, with_att, lever, quaternion, C, E, AB)
+        held_effort = (not last) & (not continuous)
+        varied = (not last) & (step > 0)
         n_alive = 0
         for j in range(W):
             alive = ST[_ST_ALIVE * W + j] != 0.0
@@ -317,9 +400,10 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
                             + Y[L.S_RHO_Z * W + j] * Y[L.S_RHO_Z * W + j])
             tot = (Y[L.S_RHOD_X * W + j] + Y[L.S_RHOD_Y * W + j] + Y[L.S_RHOD_Z * W + j] + Y[L.S_Q1 * W + j] + Y[L.S_W_X * W + j]
                    + Y[L.S_W_Y * W + j] + Y[L.S_W_Z * W + j] + C[L.C_F_X * W + j] + C[L.C_T_X * W + j])
-            ok = (rng < diverge_radius_m) and (abs(tot) < inf)
-            dies = alive and not ok
-            live = alive and ok
+            # & on the flags, not `and`: short-circuit branches would keep this loop scalar
+            ok = (rng < diverge_radius_m) & (abs(tot) < inf)
+            dies = alive & (not ok)
+            live = alive & ok
             MET[L.M_DIVERGED * W + j] = 1.0 if dies else MET[L.M_DIVERGED * W + j]
             MET[L.M_APPROACH_TIME * W + j] = np.nan if dies else MET[L.M_APPROACH_TIME * W + j]
             MET[L.M_ATT_SETTLE_TIME * W + j] = np.nan if dies else MET[L.M_ATT_SETTLE_TIME * W + j]
@@ -329,31 +413,48 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
             tx = C[L.C_T_X * W + j]; ty = C[L.C_T_Y * W + j]; tz = C[L.C_T_Z * W + j]
             fn = math.sqrt(fx * fx + fy * fy + fz * fz)
             tn = math.sqrt(tx * tx + ty * ty + tz * tz)
-            ST[_ST_T_OUT * W + j] = t if (live and C[L.C_RANGE * W + j] >= approach_radius_m) else ST[_ST_T_OUT * W + j]
-            ST[_ST_T_UNS * W + j] = t if (live and with_att and C[L.C_ALPHA * W + j] > settle_angle_rad) \
-                else ST[_ST_T_UNS * W + j]
-            MET[L.M_EULER_SINGULAR * W + j] += 1.0 if (live and abs(E[L.E_THETA * W + j]) > singular_theta_rad) else 0.0
+            ST[_ST_T_OUT * W + j] = t if (live & (C[L.C_RANGE * W + j] >= approach_radius_m)) else ST[_ST_T_OUT * W + j]
+            # alpha > settle_angle_rad decided on cos(alpha/2) away from the threshold (_settle_band);
+            # a lane within the band is decided by acos after this loop
+            c = C[L.C_ALPHA * W + j]
+            ST[_ST_T_UNS * W + j] = t if (live & with_att & (c < c_lo)) else ST[_ST_T_UNS * W + j]
+            ST[_ST_BAND * W + j] = 1.0 if (live & with_att & (c >= c_lo) & (c <= c_hi)) else 0.0
+            MET[L.M_EULER_SINGULAR * W + j] += 1.0 if (live & (abs(E[L.E_THETA * W + j]) > singular_theta_rad)) else 0.0
             hx = Y[L.S_RT_Y * W + j] * Y[L.S_VT_Z * W + j] - Y[L.S_RT_Z * W + j] * Y[L.S_VT_Y * W + j]
             hy = Y[L.S_RT_Z * W + j] * Y[L.S_VT_X * W + j] - Y[L.S_RT_X * W + j] * Y[L.S_VT_Z * W + j]
             hz = Y[L.S_RT_X * W + j] * Y[L.S_VT_Y * W + j] - Y[L.S_RT_Y * W + j] * Y[L.S_VT_X * W + j]
             oop = abs(Y[L.S_RHO_X * W + j] * hx + Y[L.S_RHO_Y * W + j] * hy + Y[L.S_RHO_Z * W + j] * hz) / math.sqrt(
                 hx * hx + hy * hy + hz * hz)
-            if live:
-                MET[L.M_MAX_OUT_OF_PLANE * W + j] = max(MET[L.M_MAX_OUT_OF_PLANE * W + j], oop)
-                MET[L.M_FINAL_RANGE * W + j] = C[L.C_RANGE * W + j]
-                MET[L.M_FINAL_ATT_ERR * W + j] = C[L.C_ALPHA * W + j] * _DEG / math.pi
-            if live and not last and not continuous:
-                MET[L.M_PEAK_FORCE * W + j] = max(MET[L.M_PEAK_FORCE * W + j], fn)
-                MET[L.M_DELTA_V * W + j] += fn * dt / P[L.P_MASS * W + j]
-                MET[L.M_PEAK_TORQUE * W + j] = max(MET[L.M_PEAK_TORQUE * W + j], tn)
-                MET[L.M_TORQUE_IMPULSE * W + j] += tn * dt
-            if live and not last and step > 0:
-                pfx = ST[_ST_PF * W + j]; pfy = ST[(_ST_PF + 1) * W + j]; pfz = ST[(_ST_PF + 2) * W + j]
-                ptx = ST[(_ST_PF + 3) * W + j]; pty = ST[(_ST_PF + 4) * W + j]; ptz = ST[(_ST_PF + 5) * W + j]
-                MET[L.M_FORCE_VARIATION * W + j] += math.sqrt((fx - pfx) ** 2 + (fy - pfy) ** 2 + (fz - pfz) ** 2)
-                MET[L.M_TORQUE_VARIATION * W + j] += math.sqrt((tx - ptx) ** 2 + (ty - pty) ** 2 + (tz - ptz) ** 2)
+            # every update below is a select on the lane's flags (branches would keep the loop scalar)
+            m = MET[L.M_MAX_OUT_OF_PLANE * W + j]
+            MET[L.M_MAX_OUT_OF_PLANE * W + j] = _max(m, oop) if live else m
+            m = MET[L.M_FINAL_RANGE * W + j]
+            MET[L.M_FINAL_RANGE * W + j] = C[L.C_RANGE * W + j] if live else m
+            m = ST[_ST_C_FINAL * W + j]
+            ST[_ST_C_FINAL * W + j] = c if live else m     # M_FINAL_ATT_ERR from it at the end
+            held = live & held_effort          # held_effort: not the last step, not continuous
+            m = MET[L.M_PEAK_FORCE * W + j]
+            MET[L.M_PEAK_FORCE * W + j] = _max(m, fn) if held else m
+            m = MET[L.M_DELTA_V * W + j]
+            MET[L.M_DELTA_V * W + j] = m + fn * dt / P[L.P_MASS * W + j] if held else m
+            m = MET[L.M_PEAK_TORQUE * W + j]
+            MET[L.M_PEAK_TORQUE * W + j] = _max(m, tn) if held else m
+            m = MET[L.M_TORQUE_IMPULSE * W + j]
+            MET[L.M_TORQUE_IMPULSE * W + j] = m + tn * dt if held else m
+            varies = live & varied             # varied: neither the first nor the last step
+            pfx = ST[_ST_PF * W + j]; pfy = ST[(_ST_PF + 1) * W + j]; pfz = ST[(_ST_PF + 2) * W + j]
+            ptx = ST[(_ST_PF + 3) * W + j]; pty = ST[(_ST_PF + 4) * W + j]; ptz = ST[(_ST_PF + 5) * W + j]
+            m = MET[L.M_FORCE_VARIATION * W + j]
+            MET[L.M_FORCE_VARIATION * W + j] = m + math.sqrt((fx - pfx) ** 2 + (fy - pfy) ** 2 + (fz - pfz) ** 2) \
+                if varies else m
+            m = MET[L.M_TORQUE_VARIATION * W + j]
+            MET[L.M_TORQUE_VARIATION * W + j] = m + math.sqrt((tx - ptx) ** 2 + (ty - pty) ** 2 + (tz - ptz) ** 2) \
+                if varies else m
             ST[_ST_PF * W + j] = fx; ST[(_ST_PF + 1) * W + j] = fy; ST[(_ST_PF + 2) * W + j] = fz
             ST[(_ST_PF + 3) * W + j] = tx; ST[(_ST_PF + 4) * W + j] = ty; ST[(_ST_PF + 5) * W + j] = tz
+        for j in range(W):
+            if ST[_ST_BAND * W + j] != 0.0 and _alpha(C[L.C_ALPHA * W + j]) > settle_angle_rad:
+                ST[_ST_T_UNS * W + j] = t
         if step % rec_every == 0:
             ri = step // rec_every
             for j in range(W):
@@ -367,32 +468,26 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
                 r[L.R_WBR_X] = C[L.C_WBR_X * W + j]; r[L.R_WBR_Y] = C[L.C_WBR_Y * W + j]; r[L.R_WBR_Z] = C[L.C_WBR_Z * W + j]
                 r[L.R_F_X] = C[L.C_F_X * W + j]; r[L.R_F_Y] = C[L.C_F_Y * W + j]; r[L.R_F_Z] = C[L.C_F_Z * W + j]
                 r[L.R_T_X] = C[L.C_T_X * W + j]; r[L.R_T_Y] = C[L.C_T_Y * W + j]; r[L.R_T_Z] = C[L.C_T_Z * W + j]
-                r[L.R_ATT_ERR] = C[L.C_ALPHA * W + j]
+                r[L.R_ATT_ERR] = _alpha(C[L.C_ALPHA * W + j])
         if last or n_alive == 0:
             break
         # RK4 (kernel._rk4_step), the commands held (or, continuous, re-evaluated per stage)
         _rhs_block(Y, P, C, mu, with_att, paper, K1)
-        for k in range(L.N_STATE):
-            for j in range(W):
-                YS[k * W + j] = Y[k * W + j] + half * K1[k * W + j]
+        _stage(Y, K1, half, YS)
         if continuous:
             _control_block(YS, P, with_att, lever, quaternion, CS, ES, ABS)
             _effort(CS, P, MET, ST, dt, 2.0)
             _rhs_block(YS, P, CS, mu, with_att, paper, K2)
         else:
             _rhs_block(YS, P, C, mu, with_att, paper, K2)
-        for k in range(L.N_STATE):
-            for j in range(W):
-                YS[k * W + j] = Y[k * W + j] + half * K2[k * W + j]
+        _stage(Y, K2, half, YS)
         if continuous:
             _control_block(YS, P, with_att, lever, quaternion, CS, ES, ABS)
             _effort(CS, P, MET, ST, dt, 2.0)
             _rhs_block(YS, P, CS, mu, with_att, paper, K3)
         else:
             _rhs_block(YS, P, C, mu, with_att, paper, K3)
-        for k in range(L.N_STATE):
-            for j in range(W):
-                YS[k * W + j] = Y[k * W + j] + dt * K3[k * W + j]
+        _stage(Y, K3, dt, YS)
         if continuous:
             _effort(C, P, MET, ST, dt, 1.0)
             _control_block(YS, P, with_att, lever, quaternion, CS, ES, ABS)
@@ -400,17 +495,10 @@ def _run_block(y0, params, lanes, mu, dt, n_steps, rec_every, approach_radius_m,
             _rhs_block(YS, P, CS, mu, with_att, paper, K4)
         else:
             _rhs_block(YS, P, C, mu, with_att, paper, K4)
-        for k in range(L.N_STATE):
-            for j in range(W):
-                if ST[_ST_ALIVE * W + j] != 0.0:
-                    Y[k * W + j] += sixth * (K1[k * W + j] + 2.0 * K2[k * W + j] + 2.0 * K3[k * W + j] + K4[k * W + j])
-        if with_att:
-            for j in range(W):
-                qn = math.sqrt(Y[L.S_Q1 * W + j] ** 2 + Y[L.S_Q2 * W + j] ** 2 + Y[L.S_Q3 * W + j] ** 2 + Y[L.S_Q4 * W + j] ** 2)
-                if ST[_ST_ALIVE * W + j] != 0.0:
-                    for k in range(L.S_Q1, L.S_Q4 + 1):
-                        Y[k * W + j] /= qn
+        _advance(Y, K1, K2, K3, K4, ST, sixth, with_att)
     for j in range(W):
+        if ST[_ST_C_FINAL * W + j] == ST[_ST_C_FINAL * W + j]:      # not NaN: the lane was live once
+            MET[L.M_FINAL_ATT_ERR * W + j] = _alpha(ST[_ST_C_FINAL * W + j]) * _DEG / math.pi
         if ST[_ST_ALIVE * W + j] != 0.0:
             MET[L.M_APPROACH_TIME * W + j] = (ST[_ST_T_OUT * W + j] + dt if MET[L.M_FINAL_RANGE * W + j] < approach_radius_m
                                          else np.nan)
@@ -437,9 +525,9 @@ def _effort(C, P, MET, ST, dt, weight):
         tx = C[L.C_T_X * W + j]; ty = C[L.C_T_Y * W + j]; tz = C[L.C_T_Z * W + j]
         fn = math.sqrt(fx * fx + fy * fy + fz * fz)
         tn = math.sqrt(tx * tx + ty * ty + tz * tz)
-        MET[L.M_PEAK_FORCE * W + j] = max(MET[L.M_PEAK_FORCE * W + j], fn)
+        MET[L.M_PEAK_FORCE * W + j] = _max(MET[L.M_PEAK_FORCE * W + j], fn)
         MET[L.M_DELTA_V * W + j] += weight * fn * dt / 6.0 / P[L.P_MASS * W + j]
-        MET[L.M_PEAK_TORQUE * W + j] = max(MET[L.M_PEAK_TORQUE * W + j], tn)
+        MET[L.M_PEAK_TORQUE * W + j] = _max(MET[L.M_PEAK_TORQUE * W + j], tn)
         MET[L.M_TORQUE_IMPULSE * W + j] += weight * tn * dt / 6.0
 
 
