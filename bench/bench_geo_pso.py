@@ -109,19 +109,20 @@ from orbit_gnc_core.geo.scenario import load_geo_scenario
 from orbit_gnc_core.pso.objective import make_problem
 from orbit_gnc_core.pso.optimizer import pso_minimize
 import orbit_gnc_core
-prob = make_problem(load_geo_scenario())
-prob(prob.lower[None] + 1.0)
+prob = make_problem(load_geo_scenario(), objective={objective!r})
+prob(prob.lower[None] * 1.5)
 c0 = os.times(); t0 = time.perf_counter()
-r = pso_minimize(prob, prob.lower, prob.upper, particles={n}, iterations={it}, seed={seed})
+r = pso_minimize(prob, prob.lower, prob.upper, particles={n}, iterations={it}, seed={seed},
+                 log_scale=prob.log_scale)
 wall = time.perf_counter() - t0; c1 = os.times()
 print(orbit_gnc_core.__file__, wall, (c1.user - c0.user) + (c1.system - c0.system), repr(r.best_cost))
 """
 
 
 def run_before(tree, a):
-    """(wall, cpu, best cost) of the paper-objective PSO on the checkout ``tree`` (its own code)."""
+    """(wall, cpu, best cost) of the same PSO on the checkout ``tree`` (its own code)."""
     env = dict(os.environ, PYTHONPATH=os.path.join(tree, 'ros_ws', 'src', 'orbit_gnc_core'))
-    out = subprocess.run([sys.executable, '-c', BEFORE.format(n=a.particles, it=a.iterations, seed=a.seed)],
+    out = subprocess.run([sys.executable, '-c', BEFORE.format(n=a.particles, it=a.iterations, seed=a.seed, objective=a.objective)],
                          env=env, capture_output=True, text=True, check=True).stdout.split()
     if not out[0].startswith(os.path.abspath(tree)):
         raise SystemExit(f'--before {tree}: imported {out[0]}, not that tree')
@@ -136,7 +137,7 @@ def main():
     ap.add_argument('--objective', choices=['paper', 'physical'], default='paper')
     ap.add_argument('--subset', type=int, default=0, help='particles timed with solve_ivp (0: skip)')
     ap.add_argument('--skip-scalar', action='store_true', help='skip the scalar-kernel PSO runs')
-    ap.add_argument('--before', default=None, help='another checkout to time first (paper objective)')
+    ap.add_argument('--before', default=None, help='another checkout to time first (same objective)')
     a = ap.parse_args()
     before = None
     if a.before:

@@ -38,7 +38,8 @@ import scipy.sparse as sp
 from ..validation import (ParameterError, require_bounds, require_choice, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
-from .mpc_fused import ACTIVE_TOL, STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec, shift_plan, solver_row
+from .mpc_fused import (ACTIVE_TOL, FLAG_HAVE_PLAN, FLAG_USE_A, STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec,
+                        shift_plan, step_row)
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 from .osqp_capi import c_api
 from .osqp_problem import OsqpProblem
@@ -72,9 +73,12 @@ def mpc_defaults() -> dict:
     return copy.deepcopy(_leo_mpc_section())
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _vector(v, n: int) -> np.ndarray:
     """``v`` as a float64 (n,) array: itself when it is one (the per-step case), else converted."""
-    if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (n,):
+    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (n,):      # `is`: 0.1 us, `==` 0.4 us
         return v
     return np.asarray(v, dtype=float).reshape(n)
 
@@ -82,9 +86,10 @@ def _vector(v, n: int) -> np.ndarray:
 class _Fused(NamedTuple):
     """What the compiled hard step (``mpc_fused.hard_step``) needs besides the step's values."""
 
-    static: tuple        # hard_step's arguments up to info_f, the same every step
+    row: np.ndarray      # mpc_fused.step_row: the C functions, the solver, the buffers' addresses
     warm: np.ndarray     # the warm start buffer (also passed when there is no plan yet)
     qp: object           # the osqp_capi.CApiQp (kept alive with its solver)
+    buffers: tuple       # every array the row points into, kept alive with it
 
 
 class _Coords:
@@ -214,11 +219,11 @@ class MpcController:
         if self._lin is not None or hard.interface != 'c_api':
             return None
         qp = hard.c_api_problem
-        warm = np.empty(self._n_w)
-        static = (solver_row(c_api(), qp), self._xd, self._f_km, self._gq, self._y_free,
-                  self._y_lo_km, self._y_hi_km, self._l_hard, self._u_hard, hard.inf, self._q_buf,
-                  warm, qp.x, qp.y, qp.info_i32, qp.info_f64)
-        return _Fused(static, warm, qp)
+        buffers = dict(xd=self._xd, f_km=self._f_km, gq=self._gq, y_free=self._y_free, y_lo=self._y_lo_km,
+                       y_hi=self._y_hi_km, lower=self._l_hard, upper=self._u_hard, inf=np.array([hard.inf]),
+                       q=self._q_buf, warm=np.empty(self._n_w), u_max=self.u_max_N)
+        row = step_row(c_api(), qp, **buffers)
+        return _Fused(row, buffers['warm'], qp, tuple(buffers.values()))
 
     def _build_coords(self, c: _Coords):
         n_w, n_y = self._n_w, self._n_y
@@ -386,15 +391,17 @@ class MpcController:
         f = self._fused
         plan = self._plan
         w = np.empty(self._n_w)
-        code, status, iters, run_time, active = hard_step(
-            *f.static, x, a, use_a, f.warm if plan is None else plan, plan is not None, w)
+        u = np.empty(3)
+        flags = (FLAG_USE_A if use_a else 0) | (0 if plan is None else FLAG_HAVE_PLAN)
+        code, status, iters, run_time, active = hard_step(f.row, x, a, f.warm if plan is None else plan,
+                                                          w, u, flags)
         if code == STEP_NOT_FINITE:
             return self._fallback(t0, 'non_finite_state', {})
         self.stats['solves'] += 1
         info = {'solver_status': f.qp.status_name(status), 'iterations': iters,
                 'osqp_run_time_ms': 1e3 * run_time}
         if code == STEP_SOLVED:
-            return self._hard_accepted(w, active, t0, info)
+            return self._hard_accepted(w, active, t0, info, u)
         n_w = self._n_w
         return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
                                 t0, info, True)
@@ -422,12 +429,13 @@ class MpcController:
                 return self._hard_accepted(w_clipped, active, t0, info)
         return self._after_hard(c, q, lo, hi, t0, info, last)
 
-    def _hard_accepted(self, w_clipped, active: int, t0, info) -> ControlOutput:
-        """The hard QP's plan (clipped), with ``active`` constraints: the step's command."""
+    def _hard_accepted(self, w_clipped, active: int, t0, info, u=None) -> ControlOutput:
+        """The hard QP's plan (clipped), with ``active`` constraints: the step's command
+        (``u``: its first move in N, when the compiled step formed it)."""
         info['active_constraints'] = active
         if self.soft == 'l1':
             info['max_slack_m'] = 0.0
-        return self._accept_clipped(w_clipped, t0, 'ok', info)
+        return self._accept_clipped(w_clipped, t0, 'ok', info, u)
 
     def _after_hard(self, c, q, lo, hi, t0, info, last):
         """The hard QP was rejected: the L1 QP (``soft: l1``) or the soft fallback."""
@@ -487,7 +495,7 @@ class MpcController:
     def _accept(self, w, t0, status, info):
         return self._accept_clipped(np.minimum(np.maximum(w, -1.0), 1.0), t0, status, info)
 
-    def _accept_clipped(self, w, t0, status, info):
+    def _accept_clipped(self, w, t0, status, info, u=None):
         self._plan = w
         self._kept = status == 'ok'   # the plan keeps every bound
         self._soft_slack = None   # set again by the soft path when it was the one accepted
@@ -500,7 +508,7 @@ class MpcController:
             info['terminal_set'] = bool(x_end @ tc.P @ x_end <= tc.alpha)
         info['osqp_interface'] = self.osqp_interface
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
-        return ControlOutput(self.u_max_N * w[:3], status, info)
+        return ControlOutput(self.u_max_N * w[:3] if u is None else u, status, info)
 
     def _fallback(self, t0, reason, info):
         self.stats['fallbacks'] += 1

@@ -11,7 +11,7 @@ stays cacheable across processes, unlike a ctypes function pointer baked in as a
 The arithmetic is the uncompiled path's, in the same order: :func:`matvec` for the two
 products (the Python path calls the same kernel), :func:`mpc_kernels.load_state`,
 ``output_bounds`` and ``clipped_moves``. So a fused step and the Python step give the same
-command bit for bit (``test_mpc_fused.py``), and so do the node graph and the in-process loop.
+command bit for bit (``test_osqp_capi.py``), and so do the node graph and the in-process loop.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import ctypes
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import carray, njit, types
 from numba.extending import intrinsic
 
 from .mpc_kernels import clipped_moves, load_state, output_bounds
@@ -63,6 +63,35 @@ def _call4(typingctx, addr, a0, a1, a2, a3):
     return _indirect(4)(typingctx, addr, a0, a1, a2, a3)
 
 
+@intrinsic
+def _f64_ptr(typingctx, addr):
+    """The float64 pointer at the address ``addr`` (an int): numba.carray's argument."""
+    def codegen(context, builder, signature, llargs):
+        return builder.inttoptr(llargs[0], ir.DoubleType().as_pointer())
+    return types.CPointer(types.float64)(types.intp), codegen
+
+
+@intrinsic
+def _i32_ptr(typingctx, addr):
+    """The int32 pointer at the address ``addr`` (an int)."""
+    def codegen(context, builder, signature, llargs):
+        return builder.inttoptr(llargs[0], _I32.as_pointer())
+    return types.CPointer(types.int32)(types.intp), codegen
+
+
+# Entries of the step row (one int64 array, :func:`step_row`): the hard step takes the row
+# and the step's arrays, 7 arguments where it took 22; numba's dispatch unboxes each
+# argument, about 0.13 us apiece (docs/leo_mpc_overhead.md)
+R_UPDATE, R_WARM_START, R_SOLVE, R_HANDLE = 0, 1, 2, 3   # C functions' addresses, OSQPSolver*
+R_STATUS, R_ITER, R_RUN_TIME = 4, 5, 6                   # their indices in the info views
+R_XD, R_F_KM, R_GQ, R_Y_FREE, R_Y_LO, R_Y_HI = 7, 8, 9, 10, 11, 12     # buffer addresses
+R_LOWER, R_UPPER, R_Q, R_WARM, R_SOL_X, R_SOL_Y = 13, 14, 15, 16, 17, 18
+R_INFO_I, R_INFO_F, R_INF, R_U_MAX = 19, 20, 21, 22
+R_N_D, R_N_Y, R_N_W, R_N_CON, R_N_INFO_I, R_N_INFO_F = 23, 24, 25, 26, 27, 28   # sizes
+N_ROW = 29
+FLAG_USE_A, FLAG_HAVE_PLAN = 1, 2                        # hard_step's flags
+
+
 @njit(cache=True)
 def matvec(a, x, out):
     """out = a @ x, row by row, left to right (one summation order, compiled or not)."""
@@ -84,42 +113,82 @@ def shift_plan(plan, out):
 
 
 @njit(cache=True)
-def hard_step(solver, xd, f_km, gq, y_free, y_lo, y_hi, lower, upper, inf, q, warm, sol_x, sol_y,
-              info_i, info_f, x, a, use_a, plan, have_plan, w_out):
+def hard_step(row, x, a, plan, w_out, u_out, flags):
     """One hard-QP step of the paper form; returns (code, status_val, iterations, run_time_s, active).
 
-    solver: :func:`solver_row` (the C functions' addresses, the OSQPSolver*, where status_val,
-    iter and run_time lie in ``info_i``/``info_f``, int32 and float64 views on its OSQPInfo);
-    inf: OSQP_INFTY. The arguments up to ``info_f`` are the same every step (the caller
-    keeps them as one tuple); ``x``..``w_out`` are the step's. The buffers y_free, lower, upper, q are left
-    as the Python path leaves them, for the fallback that follows a rejected step.
+    row: :func:`step_row` (the C functions, the solver, and the addresses and sizes of the
+    buffers the step works in); x, a: the step's state and disturbance; plan: the last plan
+    (the warm start is it shifted) or any buffer of its size when there is none; flags:
+    FLAG_USE_A | FLAG_HAVE_PLAN. On STEP_SOLVED, w_out holds the clipped plan and u_out its
+    first move times u_max [N]. The buffers y_free, lower, upper, q are left as the Python
+    path leaves them, for the fallback that follows a rejected step.
     """
-    if not load_state(x, a, use_a, xd):
+    n_d, n_y, n_w = row[R_N_D], row[R_N_Y], row[R_N_W]
+    xd = carray(_f64_ptr(row[R_XD]), (n_d,))
+    if not load_state(x, a, (flags & FLAG_USE_A) != 0, xd):
         return STEP_NOT_FINITE, 0, 0, 0.0, 0
-    matvec(f_km, xd, y_free)
-    n_w = w_out.shape[0]
-    output_bounds(y_lo, y_hi, y_free, lower, upper, n_w, inf)
-    matvec(gq, y_free, q)
-    handle = solver[3]
-    _call4(solver[0], handle, q.ctypes.data, lower.ctypes.data, upper.ctypes.data)
-    if have_plan:
-        shift_plan(plan, warm)
-        _call3(solver[1], handle, warm.ctypes.data, 0)
-    _call1(solver[2], handle)
-    status = info_i[solver[4]]
-    iters = info_i[solver[5]]
-    run_time = info_f[solver[6]]
+    y_free = carray(_f64_ptr(row[R_Y_FREE]), (n_y,))
+    matvec(carray(_f64_ptr(row[R_F_KM]), (n_y, n_d)), xd, y_free)
+    n_con = row[R_N_CON]
+    lower = carray(_f64_ptr(row[R_LOWER]), (n_con,))
+    upper = carray(_f64_ptr(row[R_UPPER]), (n_con,))
+    output_bounds(carray(_f64_ptr(row[R_Y_LO]), (n_y,)), carray(_f64_ptr(row[R_Y_HI]), (n_y,)), y_free,
+                  lower, upper, n_w, carray(_f64_ptr(row[R_INF]), (1,))[0])
+    q = carray(_f64_ptr(row[R_Q]), (n_w,))
+    matvec(carray(_f64_ptr(row[R_GQ]), (n_w, n_y)), y_free, q)
+    handle = row[R_HANDLE]
+    _call4(row[R_UPDATE], handle, row[R_Q], row[R_LOWER], row[R_UPPER])
+    if (flags & FLAG_HAVE_PLAN) != 0:
+        shift_plan(plan, carray(_f64_ptr(row[R_WARM]), (n_w,)))
+        _call3(row[R_WARM_START], handle, row[R_WARM], 0)
+    _call1(row[R_SOLVE], handle)
+    info_i = carray(_i32_ptr(row[R_INFO_I]), (row[R_N_INFO_I],))
+    status = info_i[row[R_STATUS]]
+    iters = info_i[row[R_ITER]]
+    run_time = carray(_f64_ptr(row[R_INFO_F]), (row[R_N_INFO_F],))[row[R_RUN_TIME]]
     if status != OSQP_SOLVED and status != OSQP_SOLVED_INACCURATE:
         return STEP_REJECTED, status, iters, run_time, 0
-    finite, active = clipped_moves(sol_x, sol_y, ACTIVE_TOL, w_out)
+    finite, active = clipped_moves(carray(_f64_ptr(row[R_SOL_X]), (n_w,)),
+                                   carray(_f64_ptr(row[R_SOL_Y]), (n_con,)), ACTIVE_TOL, w_out)
     if not finite:
         return STEP_REJECTED, status, iters, run_time, 0
+    u_max = carray(_f64_ptr(row[R_U_MAX]), (3,))
+    for i in range(3):
+        u_out[i] = u_max[i] * w_out[i]
     return STEP_SOLVED, status, iters, run_time, active
 
 
-def solver_row(lib, qp) -> np.ndarray:
-    """int64 [update_data_vec, warm_start, solve, OSQPSolver*, status_val, iter, run_time]:
-    the addresses of a checked ``osqp_capi._Lib``'s functions, ``qp``'s solver, and the
-    indices of its info fields in ``qp.info_i32`` / ``qp.info_f64`` (an ``osqp_capi.CApiQp``)."""
-    fns = [ctypes.cast(f, ctypes.c_void_p).value for f in (lib.update_data_vec, lib.warm_start, lib.solve)]
-    return np.array(fns + [qp.handle, *qp.info_index], dtype=np.int64)
+def _address(a: np.ndarray, dtype, shape) -> int:
+    """The data address of ``a``, checked: the step row's buffers must be C-contiguous and
+    of the dtype and shape the kernel views them with."""
+    if a.dtype != dtype or a.shape != shape or not a.flags.c_contiguous:
+        raise ValueError(f'mpc_fused.step_row: a buffer is {a.dtype} {a.shape} '
+                         f'(contiguous {a.flags.c_contiguous}); needs {np.dtype(dtype)} {shape}, C-contiguous')
+    return a.ctypes.data
+
+
+def step_row(lib, qp, *, xd, f_km, gq, y_free, y_lo, y_hi, lower, upper, inf, q, warm, u_max) -> np.ndarray:
+    """:func:`hard_step`'s row for the checked ``osqp_capi._Lib`` ``lib`` and the
+    ``osqp_capi.CApiQp`` ``qp``: int64 entries ``R_*``. It holds the buffers' addresses, so
+    the caller keeps every buffer alive (and in place) as long as it uses the row; ``inf``
+    is a (1,) array holding OSQP_INFTY, ``u_max`` the (3,) thrust limits [N]."""
+    n_y, n_d = f_km.shape
+    n_w = q.shape[0]
+    n_con = n_w + n_y
+    f64 = np.float64
+    row = np.zeros(N_ROW, dtype=np.int64)
+    row[R_UPDATE:R_SOLVE + 1] = [ctypes.cast(f, ctypes.c_void_p).value
+                                 for f in (lib.update_data_vec, lib.warm_start, lib.solve)]
+    row[R_HANDLE] = qp.handle
+    row[R_STATUS], row[R_ITER], row[R_RUN_TIME] = qp.info_index
+    for k, a, shape in ((R_XD, xd, (n_d,)), (R_F_KM, f_km, (n_y, n_d)), (R_GQ, gq, (n_w, n_y)),
+                        (R_Y_FREE, y_free, (n_y,)), (R_Y_LO, y_lo, (n_y,)), (R_Y_HI, y_hi, (n_y,)),
+                        (R_LOWER, lower, (n_con,)), (R_UPPER, upper, (n_con,)), (R_Q, q, (n_w,)),
+                        (R_WARM, warm, (n_w,)), (R_SOL_X, qp.x, (n_w,)), (R_SOL_Y, qp.y, (n_con,)),
+                        (R_INFO_F, qp.info_f64, qp.info_f64.shape), (R_INF, inf, (1,)),
+                        (R_U_MAX, u_max, (3,))):
+        row[k] = _address(a, f64, shape)
+    row[R_INFO_I] = _address(qp.info_i32, np.int32, qp.info_i32.shape)
+    row[R_N_D], row[R_N_Y], row[R_N_W], row[R_N_CON] = n_d, n_y, n_w, n_con
+    row[R_N_INFO_I], row[R_N_INFO_F] = qp.info_i32.shape[0], qp.info_f64.shape[0]
+    return row
