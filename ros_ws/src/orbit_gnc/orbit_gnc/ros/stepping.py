@@ -77,11 +77,12 @@ class RealtimeStepping:
                 if self.steps > 0 and name not in self.gate.lost:
                     self.gate.lost.add(name)
                     self.gate.timeouts += 1
-                    why = ('missing' if cmd is None else
-                           f'stale: its latest answers t = {cmd[0] * 1e-9:g} s, '
-                           f'{(t_ns - cmd[0]) * 1e-9:g} s behind t = {t_s:g} s '
-                           f'(stale_timeout_s {self.stale_timeout_s:g})')
+                    why = 'missing' if cmd is None else 'stale: ' + self._lag(cmd[0], t_ns, t_s)
                     self.logger.warn(f'{name} command {why}: coasting')
+                elif cmd is not None and name in self.gate.lost:
+                    # a controller that answers, but too late, says so while it lasts (not only once)
+                    self.logger.warn(f'{name} command still stale: {self._lag(cmd[0], t_ns, t_s)}: coasting',
+                                     throttle_duration_sec=5.0)
             else:
                 out[name] = cmd[1]
                 if name in self.gate.lost:
@@ -89,3 +90,7 @@ class RealtimeStepping:
                     self.gate.recoveries += 1
         self.steps += 1
         return out
+
+    def _lag(self, stamp_ns: int, t_ns: int, t_s: float) -> str:
+        return (f'its latest answers t = {stamp_ns * 1e-9:g} s, {(t_ns - stamp_ns) * 1e-9:g} s behind '
+                f't = {t_s:g} s (stale_timeout_s {self.stale_timeout_s:g})')
