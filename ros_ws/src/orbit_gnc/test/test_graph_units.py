@@ -86,4 +86,9 @@ def test_node_command_lines(tmp_path):
     plant = ' '.join(cmds['orbit_sim_node'])
     assert 'mode:=realtime' in plant and 'rate_factor:=10.0' in plant and 'record_node:=mcap_recorder_node' in plant
     assert 'use_sim_time:=true' in ' '.join(cmds['orbit_mpc_node'])
+    # real time: a controller that falls behind answers the newest state (law_node state_queue)
+    assert 'state_queue:=latest' in ' '.join(cmds['orbit_mpc_node'])
     assert f"output:={tmp_path / 'bag'}" in ' '.join(cmds['mcap_recorder_node'])
+    lockstep = RunOptions('leo_mpc', 600.0)
+    cmds = dict(node_commands(tmp_path / 'leo_mpc.yaml', prepare_scenario(lockstep), lockstep, tmp_path / 'r.json'))
+    assert 'state_queue' not in ' '.join(cmds['orbit_mpc_node'])     # lockstep: every state, in order

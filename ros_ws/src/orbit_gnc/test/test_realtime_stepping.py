@@ -31,8 +31,12 @@ def test_a_stale_controller_is_named_once_then_throttled_while_it_lags():
     assert st.commands(5 * dt)['position'] is None
     msg, kw = log.lines[1]
     assert msg.startswith('position command still stale: its latest answers t = 120 s, 180 s behind t = 300 s')
-    assert kw == {'throttle_duration_sec': 5.0}
-    assert st.gate.timeouts == 1                            # one loss, however long it lasts
-    st.offer('position', int(5 * dt * 1e9), [0.0, 0.0, 0.0], 5 * dt)
-    assert st.commands(6 * dt)['position'] is not None and st.gate.recoveries == 1
+    assert st.commands(6 * dt)['position'] is None          # within 5 s of wall time: not repeated
     assert len(log.lines) == 2
+    st._warned_s -= 5.0                                     # 5 s of wall time later
+    assert st.commands(7 * dt)['position'] is None
+    assert log.lines[2][0].startswith('position command still stale: its latest answers t = 120 s, 300 s behind')
+    assert st.gate.timeouts == 1                            # one loss, however long it lasts
+    st.offer('position', int(7 * dt * 1e9), [0.0, 0.0, 0.0], 7 * dt)
+    assert st.commands(8 * dt)['position'] is not None and st.gate.recoveries == 1
+    assert len(log.lines) == 3

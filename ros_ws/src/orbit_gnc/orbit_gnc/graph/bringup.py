@@ -125,7 +125,9 @@ def node_commands(sc_path: Path, sc: dict, opts: RunOptions, result_path: Path) 
         for role, name, extra in (('position', POSITION, opts.controller_params),
                                   ('attitude', ATTITUDE, opts.attitude_params)):
             if role in roles:
-                args = _ros_args({**common, 'use_sim_time': True, **extra}) + ns + params_file
+                # real time: a controller that falls behind answers the newest state (law_node)
+                queue = {} if opts.rate is None else {'state_queue': 'latest'}
+                args = _ros_args({**common, 'use_sim_time': True, **queue, **extra}) + ns + params_file
                 cmds.append((_qualified(name, member), [executable(name)] + args))
     plant = {**common, 'mode': 'lockstep' if opts.rate is None else 'realtime',
              'result_path': str(result_path), 'record_node': RECORDER if opts.bag else ''}

@@ -14,6 +14,7 @@ In a formation scenario the node flies the member named by its namespace
 """
 from __future__ import annotations
 
+import math
 import time
 from collections import Counter, deque
 
@@ -28,7 +29,7 @@ from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import wire
 from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.params import ParamSpec, StartupParameterError, given_value
-from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, STATE_QOS
+from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LATEST_STATE_QOS, STATE_QOS
 from orbit_gnc.ros.startup import declare_mission_params, load_scenario_param
 from orbit_gnc.ros.trace import StepTrace
 
@@ -51,7 +52,13 @@ class LawNode(Node):
         self.params, p, self.law_values = declare_mission_params(
             self, self.mission, role, msc, self._on_param, lambda case: [ParamSpec(
                 'diagnostics_period_s', 1.0, 'wall-clock period of /diagnostics [s]',
-                lo=0.01, hi=3600.0, read_only=True)])
+                lo=0.01, hi=3600.0, read_only=True), ParamSpec(
+                'state_queue', 'all', 'all: answer every state in order (lockstep); latest: answer '
+                'the newest state, skipping (and counting) the ones a late controller missed '
+                '(real time: orbit-gnc launch --rate sets it)', choices=('all', 'latest'),
+                read_only=True)])
+        self.state_qos = LATEST_STATE_QOS if p['state_queue'] == 'latest' else STATE_QOS
+        self._warned_s = -math.inf
         try:
             self.law = self.mission.build_law(role, msc, self.law_values)
             # Before the inputs are subscribed: the plant starts once it sees them matched,
@@ -106,14 +113,14 @@ class LawNode(Node):
             value = _value_of(sig.kind)
             if sig.kind == 'accel':
                 self.create_subscription(AccelStamped, f'orbit/{name}', lambda m, n=name, v=value: self._offer(
-                    m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, n, v(m)), STATE_QOS)
+                    m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, n, v(m)), self.state_qos)
             elif name == self.port.answers:
                 wire.subscribe(self, Odometry, f'orbit/{name}', lambda s, v=value: self._on_primary(s, v),
-                               STATE_QOS, on_malformed=lambda e: self._on_malformed(e, 'Odometry'))
+                               self.state_qos, on_malformed=lambda e: self._on_malformed(e, 'Odometry'))
             else:
                 wire.subscribe(self, Odometry, f'orbit/{name}',
                                lambda s, n=name, v=value: self._offer(s.stamp_ns, n, v(s)),
-                               STATE_QOS, on_malformed=lambda e: self._on_malformed(e, 'Odometry'))
+                               self.state_qos, on_malformed=lambda e: self._on_malformed(e, 'Odometry'))
 
     def _on_param(self, name, value):
         self.dirty = True   # the law is updated before the next command, never in the callback
@@ -169,8 +176,12 @@ class LawNode(Node):
         self.status_counts[out.status] += 1
         self.last_info = out.info
         if out.status != 'ok':
-            self.get_logger().warn(f'law status {out.status} at t = {stamp_ns * 1e-9:g} s',
-                                   throttle_duration_sec=10.0)
+            # throttled here: rclpy's own throttle inspects the caller's frame on every call
+            # (about 1 ms, measured with py-spy in a controller that fell behind)
+            now = time.monotonic()
+            if now - self._warned_s >= 10.0:
+                self._warned_s = now
+                self.get_logger().warn(f'law status {out.status} at t = {stamp_ns * 1e-9:g} s')
         self.law.idle()   # off the critical path: the plant integrates meanwhile
 
     def _update_law(self) -> None:

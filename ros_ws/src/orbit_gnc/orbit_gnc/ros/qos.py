@@ -17,5 +17,12 @@ STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_ALL, depth=1,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 COMMAND_QOS = STATE_QOS
+# A real-time controller's subscription to the states it answers (law node parameter
+# state_queue: latest): depth 1, so a controller that fell behind answers the newest state,
+# not a queue of states the plant has already stepped past (their answers would all be stale).
+# The states it never sees are counted by the node (states_skipped).
+LATEST_STATE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 CLOCK_QOS = STATE_QOS
 DIAGNOSTICS_QOS = STATE_QOS

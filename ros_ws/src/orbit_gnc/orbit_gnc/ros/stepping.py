@@ -11,6 +11,9 @@ that actuator) and count what they had to coast; the node integrates and publish
 """
 from __future__ import annotations
 
+import math
+import time
+
 from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.lockstep import LockstepGate
 
@@ -50,6 +53,7 @@ class RealtimeStepping:
         self.latest: dict = {}   # name -> (stamp_ns, vector)
         self.logger = logger
         self.steps = 0
+        self._warned_s = -math.inf     # time.monotonic() of the last "still stale" line
 
     def begin(self, t_s: float, now_s: float) -> None:
         pass
@@ -79,10 +83,11 @@ class RealtimeStepping:
                     self.gate.timeouts += 1
                     why = 'missing' if cmd is None else 'stale: ' + self._lag(cmd[0], t_ns, t_s)
                     self.logger.warn(f'{name} command {why}: coasting')
-                elif cmd is not None and name in self.gate.lost:
-                    # a controller that answers, but too late, says so while it lasts (not only once)
-                    self.logger.warn(f'{name} command still stale: {self._lag(cmd[0], t_ns, t_s)}: coasting',
-                                     throttle_duration_sec=5.0)
+                elif cmd is not None and name in self.gate.lost and time.monotonic() - self._warned_s >= 5.0:
+                    # a controller that answers, but too late, says so while it lasts (not only once;
+                    # throttled here, as rclpy's throttle inspects the caller's frame on every call)
+                    self._warned_s = time.monotonic()
+                    self.logger.warn(f'{name} command still stale: {self._lag(cmd[0], t_ns, t_s)}: coasting')
             else:
                 out[name] = cmd[1]
                 if name in self.gate.lost:
