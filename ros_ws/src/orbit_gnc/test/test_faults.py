@@ -25,6 +25,13 @@ LONG_S = 600000.0  # 10,000 lockstep steps of 60 s
 # diverges, and its chaser meets the ground at step 9,814, where the plant now stops the run
 # (rc 1, 'plant state failed'); before, such a run went on with a chaser inside the Earth.
 LONG_SCENARIO = 'leo_mpc'
+# ... but not where control must resume after the kill. The test kills the controller as soon as
+# the plant steps, and on a loaded machine that lands in the paper's saturated first minutes: one
+# coasted step at any of steps 0-13 sends the paper's MPC 1e7 m away (in process; from step 14 on
+# it converges; docs/leo_stable_mpc.md), and a CI run met the ground at step 6,539. The stable
+# form converges after a coasted step anywhere, so the respawn test flies it.
+RESUME_SCENARIO = 'leo_mpc_stable'
+RESUMED_M = 1.0  # the stable form ends within 3 mm of the reference after 10,000 steps
 # An intrusion makes the plant coast for thousands of steps (the foreign writer's 20 s lease),
 # and the chaser drifts: from the paper's 1 km start hundreds of km along-track, from rest at the
 # reference about 12 km (drag on the chaser, none on the reference). The paper's MPC, resuming
@@ -79,7 +86,8 @@ def _no_tracebacks(run_dir):
 @pytest.mark.parametrize('respawn', [False, True], ids=['no_respawn', 'respawn'])
 def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
     extra = ['--respawn'] if respawn else []
-    proc, run_dir = _launch(tmp_path, LONG_SCENARIO, '--duration', str(LONG_S), *extra)
+    scenario = RESUME_SCENARIO if respawn else LONG_SCENARIO
+    proc, run_dir = _launch(tmp_path, scenario, '--duration', str(LONG_S), *extra)
     _wait_stepping(run_dir, proc)
     os.kill(_node_pid(run_dir, 'orbit_mpc_node'), signal.SIGKILL)
     rc, summary, err = _finish(proc)
@@ -98,6 +106,8 @@ def test_controller_killed_lockstep_run_goes_on(tmp_path, respawn):
         zero = np.flatnonzero(np.all(u == 0.0, axis=1))
         assert np.any(u[-100:] != 0.0), (f'no thrust after the respawn: {summary}, zero-thrust '
                                          f'steps {zero[:5]}..{zero[-5:]} of {len(zero)}\n{err}')
+        final_m = float(np.linalg.norm(np.asarray(r['x_hill'])[-1, :3]))
+        assert final_m < RESUMED_M, f'control resumed but did not converge: {final_m:.3g} m'
     else:
         assert summary['respawns'] == 0 and summary['coast_steps'] > 0
         assert np.all(np.asarray(r['u_hill_N'])[-100:] == 0.0)  # coasting to the end
