@@ -100,9 +100,7 @@ def _clip(v, lim):
 @njit(cache=True, inline='always', error_model='numpy')
 def _rhs_lane(Y, j, P, C, mu, with_att, paper, D):
     """:func:`kernel._rhs` of lane ``j``: D[(:) * W + j] = dy/dt at Y[(:) * W + j] under the held C[(:) * W + j]."""
-    fx = C[L.C_F_X * W + j]; fy = C[L.C_F_Y * W + j]; fz = C[L.C_F_Z * W + j]
     tx = C[L.C_T_X * W + j]; ty = C[L.C_T_Y * W + j]; tz = C[L.C_T_Z * W + j]
-    m = P[L.P_MASS * W + j]
     rtx = Y[L.S_RT_X * W + j]; rty = Y[L.S_RT_Y * W + j]; rtz = Y[L.S_RT_Z * W + j]
     rcx = rtx - Y[L.S_RHO_X * W + j]; rcy = rty - Y[L.S_RHO_Y * W + j]; rcz = rtz - Y[L.S_RHO_Z * W + j]
     nt = math.sqrt(rtx * rtx + rty * rty + rtz * rtz)
@@ -162,7 +160,8 @@ def _rhs_lane(Y, j, P, C, mu, with_att, paper, D):
         w1 = -h / (r * r)
         w2 = 0.0
         if P[L.P_WRI_THRUST * W + j] != 0.0:
-            a_h = (fx * ohx + fy * ohy + fz * ohz) / (h * m)
+            fx = C[L.C_F_X * W + j]; fy = C[L.C_F_Y * W + j]; fz = C[L.C_F_Z * W + j]
+            a_h = (fx * ohx + fy * ohy + fz * ohz) / (h * P[L.P_MASS * W + j])
             w2 = -r * a_h / h
         rdot = (rx * vx + ry * vy + rz * vz) / r
         wri_dot_y = 2.0 * h * rdot / (r * r * r)
