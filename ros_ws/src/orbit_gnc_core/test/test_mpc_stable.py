@@ -91,7 +91,9 @@ def test_optimal_cost_is_a_lyapunov_function_on_the_model(dt, n_pred, n_ctrl):
 
 # -- every sweep horizon at dt 10, 30, 60 s ------------------------------------------------
 GRID = [(dt, h) for dt in rob.GRID_DT_S for h in rob.grid_horizons(STABLE)]
-SLOW = {(10.0, (40, 10)), (10.0, (80, 20)), (30.0, (80, 20)), (60.0, (80, 20))}   # 20-65 s each
+# the suite's slowest tests (timings: docs/testing.md; why dt 60 s, Np 80 is the slowest of all:
+# docs/leo_stable_mpc.md, 'Limits and doubts')
+SLOW = {(10.0, (40, 10)), (10.0, (80, 20)), (30.0, (80, 20)), (60.0, (80, 20))}
 
 
 @pytest.mark.parametrize('dt, horizon', [pytest.param(dt, h, marks=pytest.mark.slow) if (dt, h) in SLOW
