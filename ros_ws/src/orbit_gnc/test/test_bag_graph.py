@@ -60,7 +60,6 @@ def test_graph_bag_interop_and_metrics_equal_in_process(graph_bag):
 
 
 def test_replayed_graph_states_drive_controller_to_recorded_commands(graph_bag, tmp_path):
-    import os
     recorded = extract_leo_series(open_bag(graph_bag))
     stamps = [int(round(t * 1e9)) for t in recorded.t_s]
     replayed = replay_until_complete(graph_bag, tmp_path, stamps, None, rate=None)

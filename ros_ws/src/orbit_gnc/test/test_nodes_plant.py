@@ -1,6 +1,5 @@
 """orbit_sim_node alone, driven by a fake controller in the test process:
 malformed / NaN / Inf / wrong-frame / stale commands are rejected and counted, the plant saturates."""
-import json
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray

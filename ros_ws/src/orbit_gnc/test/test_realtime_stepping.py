@@ -11,14 +11,16 @@ class _Logger:
         self.lines.append((msg, kw))
 
 
-def _stepping():
+def _stepping(wall):
+    """``wall[0]`` is the wall clock [s] the stepping's throttle reads."""
     log = _Logger()
     p = {'command_timeout_s': 1.0, 'lost_wait_s': 1.0, 'resend_period_s': 0.5, 'stale_timeout_s': 120.0}
-    return RealtimeStepping(['position'], p, log), log
+    return RealtimeStepping(['position'], p, log, clock=lambda: wall[0]), log
 
 
 def test_a_stale_controller_is_named_once_then_throttled_while_it_lags():
-    st, log = _stepping()
+    wall = [1000.0]
+    st, log = _stepping(wall)
     dt = 60.0
     assert st.offer('position', 0, [0.0, 0.0, 0.0], 0.0) == 'accepted'
     assert st.commands(0.0)['position'] is not None
@@ -33,7 +35,7 @@ def test_a_stale_controller_is_named_once_then_throttled_while_it_lags():
     assert msg.startswith('position command still stale: its latest answers t = 120 s, 180 s behind t = 300 s')
     assert st.commands(6 * dt)['position'] is None          # within 5 s of wall time: not repeated
     assert len(log.lines) == 2
-    st._warned_s -= 5.0                                     # 5 s of wall time later
+    wall[0] += 5.0                                          # 5 s of wall time later
     assert st.commands(7 * dt)['position'] is None
     assert log.lines[2][0].startswith('position command still stale: its latest answers t = 120 s, 300 s behind')
     assert st.gate.timeouts == 1                            # one loss, however long it lasts

@@ -4,7 +4,6 @@ The same bag as a recorder process of its own, message for message; a clean stop
 finalises it; a killed plant leaves a bag that is recovered; bad use is refused.
 Real processes and real signals (see orbit_gnc.ros.composition).
 """
-import json
 import os
 import signal
 import subprocess

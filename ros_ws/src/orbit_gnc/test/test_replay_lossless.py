@@ -176,4 +176,6 @@ def test_state_skips_counts_gaps_and_old_states():
     s.answered(240 * 10**9, 60 * 10**9)        # 120 s and 180 s never answered
     assert s.count == 2
     s.old(120 * 10**9, 240 * 10**9)            # an old state dropped
-    assert s.count == 3 and 'states_skipped=3' in warnings[-1]
+    assert s.count == 3 and s.log.suppressed == 1     # counted; its line within 5 s is not repeated
+    assert warnings == ['2 state(s) between 60 s and 240 s never answered (not received or '
+                        'incomplete); states_skipped=2']

@@ -32,6 +32,7 @@ from orbit_gnc.ros.qos import CLOCK_QOS, DIAGNOSTICS_QOS
 from orbit_gnc.ros.spin import run
 from orbit_gnc.ros.startup import declare_mission_params, load_scenario_param
 from orbit_gnc.ros.stepping import LockstepStepping, RealtimeStepping
+from orbit_gnc.ros.throttle import ThrottledLog
 from orbit_gnc.ros.trace import StepTrace
 from orbit_gnc.ros.vehicle import Vehicle
 from orbit_gnc_core.loop import failure_line, first_failure
@@ -70,6 +71,7 @@ class OrbitSimNode(Node):
         self.checkers = {c: v.checkers[c] for v in self.vehicles for c in v.controllers}
         self.quiet = set(p['quiet_signals']) - {''}
         self.trace = StepTrace('orbit_sim_node')
+        self.coast_log = ThrottledLog(self.get_logger(), 5.0)   # per coasted step
         self.stepping = (LockstepStepping(self.controllers, p) if p['mode'] == 'lockstep'
                          else RealtimeStepping(self.controllers, p, self.get_logger()))
         self.gate = self.stepping.gate
@@ -215,7 +217,7 @@ class OrbitSimNode(Node):
             lost = self.gate.expire(self._now())
             if not lost or self.done_future.done():
                 break
-            self.get_logger().warn(f'no command from {lost}: coasting', throttle_duration_sec=5.0)
+            self.coast_log.warn(f'no command from {lost}: coasting')
             self._advance()
 
     def _on_malformed(self, name: str, exc: Exception) -> None:

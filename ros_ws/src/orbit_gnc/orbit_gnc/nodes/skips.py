@@ -15,12 +15,14 @@ controller computes.
 """
 from __future__ import annotations
 
+from orbit_gnc.ros.throttle import ThrottledLog
+
 
 class StateSkips:
     """``count`` of skipped states; ``step_s`` [s] is the lockstep step (stamp spacing)."""
 
     def __init__(self, logger, step_s: float):
-        self.logger = logger
+        self.log = ThrottledLog(logger, 5.0)   # a late real-time controller skips every step
         self.step_ns = int(round(float(step_s) * 1e9))
         self.count = 0
 
@@ -41,4 +43,4 @@ class StateSkips:
 
     def _add(self, n: int, text: str) -> None:
         self.count += n
-        self.logger.warn(f'{text}; states_skipped={self.count}', throttle_duration_sec=5.0)
+        self.log.warn(f'{text}; states_skipped={self.count}')

@@ -14,7 +14,6 @@ In a formation scenario the node flies the member named by its namespace
 """
 from __future__ import annotations
 
-import math
 import time
 from collections import Counter, deque
 
@@ -31,6 +30,7 @@ from orbit_gnc.ros.flow import flow_publisher
 from orbit_gnc.ros.params import ParamSpec, StartupParameterError, given_value
 from orbit_gnc.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LATEST_STATE_QOS, STATE_QOS
 from orbit_gnc.ros.startup import declare_mission_params, load_scenario_param
+from orbit_gnc.ros.throttle import ThrottledLog
 from orbit_gnc.ros.trace import StepTrace
 
 
@@ -58,7 +58,8 @@ class LawNode(Node):
                 '(real time: orbit-gnc launch --rate sets it)', choices=('all', 'latest'),
                 read_only=True)])
         self.state_qos = LATEST_STATE_QOS if p['state_queue'] == 'latest' else STATE_QOS
-        self._warned_s = -math.inf
+        self.status_log = ThrottledLog(self.get_logger(), 10.0)   # per step while a law struggles
+        self.malformed_log = ThrottledLog(self.get_logger(), 5.0)
         try:
             self.law = self.mission.build_law(role, msc, self.law_values)
             # Before the inputs are subscribed: the plant starts once it sees them matched,
@@ -127,7 +128,7 @@ class LawNode(Node):
 
     def _on_malformed(self, exc: Exception, what: str = 'input') -> None:
         self.malformed += 1
-        self.get_logger().warn(f'malformed {what} dropped: {exc}', throttle_duration_sec=5.0)
+        self.malformed_log.warn(f'malformed {what} dropped: {exc}')
 
     def _on_primary(self, sample, value) -> None:
         self.trace.mark('state_in')
@@ -176,12 +177,7 @@ class LawNode(Node):
         self.status_counts[out.status] += 1
         self.last_info = out.info
         if out.status != 'ok':
-            # throttled here: rclpy's own throttle inspects the caller's frame on every call
-            # (about 1 ms, measured with py-spy in a controller that fell behind)
-            now = time.monotonic()
-            if now - self._warned_s >= 10.0:
-                self._warned_s = now
-                self.get_logger().warn(f'law status {out.status} at t = {stamp_ns * 1e-9:g} s')
+            self.status_log.warn(f'law status {out.status} at t = {stamp_ns * 1e-9:g} s')
         self.law.idle()   # off the critical path: the plant integrates meanwhile
 
     def _update_law(self) -> None:

@@ -11,11 +11,11 @@ that actuator) and count what they had to coast; the node integrates and publish
 """
 from __future__ import annotations
 
-import math
 import time
 
 from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.lockstep import LockstepGate
+from orbit_gnc.ros.throttle import ThrottledLog
 
 
 class LockstepStepping:
@@ -46,14 +46,14 @@ class RealtimeStepping:
 
     lockstep = False
 
-    def __init__(self, controllers, p: dict, logger):
+    def __init__(self, controllers, p: dict, logger, clock=time.monotonic):
         self.gate = LockstepGate(controllers, p['command_timeout_s'], p['lost_wait_s'],
                                  p['resend_period_s'])   # its counters: /diagnostics reads alike
         self.stale_timeout_s = p['stale_timeout_s']
         self.latest: dict = {}   # name -> (stamp_ns, vector)
         self.logger = logger
         self.steps = 0
-        self._warned_s = -math.inf     # time.monotonic() of the last "still stale" line
+        self.still_stale = ThrottledLog(logger, 5.0, clock)   # checked every step while one lags
 
     def begin(self, t_s: float, now_s: float) -> None:
         pass
@@ -83,10 +83,8 @@ class RealtimeStepping:
                     self.gate.timeouts += 1
                     why = 'missing' if cmd is None else 'stale: ' + self._lag(cmd[0], t_ns, t_s)
                     self.logger.warn(f'{name} command {why}: coasting')
-                elif cmd is not None and name in self.gate.lost and time.monotonic() - self._warned_s >= 5.0:
-                    # a controller that answers, but too late, says so while it lasts (not only once;
-                    # throttled here, as rclpy's throttle inspects the caller's frame on every call)
-                    self._warned_s = time.monotonic()
+                elif cmd is not None and name in self.gate.lost and self.still_stale.ready():
+                    # a controller that answers, but too late, says so while it lasts, not only once
                     self.logger.warn(f'{name} command still stale: {self._lag(cmd[0], t_ns, t_s)}: coasting')
             else:
                 out[name] = cmd[1]

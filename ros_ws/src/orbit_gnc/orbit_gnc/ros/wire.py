@@ -27,6 +27,8 @@ import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 
+from orbit_gnc.ros.throttle import ThrottledLog
+
 # Encapsulation identifiers (RTPS 2.3, 10.5): plain CDR, big / little endian.
 _CDR_BE, _CDR_LE = b'\x00\x00', b'\x00\x01'
 _HEADER = 4       # bytes of the encapsulation header; alignment counts from here
@@ -225,11 +227,10 @@ def subscribe(node, msg_type, topic: str, callback: Callable, qos,
     never up the executor.
     """
     decode = DECODERS[msg_type]
-    logger = node.get_logger()
+    log = ThrottledLog(node.get_logger(), 5.0)   # a flood of bad messages arrives per message
 
     def report(exc: WireError) -> None:
-        logger.warn(f'{topic}: malformed {msg_type.__name__} dropped: {exc}',
-                    throttle_duration_sec=5.0)
+        log.warn(f'{topic}: malformed {msg_type.__name__} dropped: {exc}')
 
     on_bad = on_malformed or report
 

@@ -537,7 +537,7 @@ def _lqr_section(doc, results):
             'when its Q weights positions in km: the LQR was most likely computed with the state in km.')
     if mk is not None:
         impl += (" Read the same way, the MPC's Q is too weak against R in this project's MPC (eq 17 bounds, soft "
-                 f"fallback): `mpc_q_per_km2` "
+                 "fallback): `mpc_q_per_km2` "
                  + ('never settles' if mk['settle_time_s'] is None else f"settles at {_time(mk['settle_time_s'])}")
                  + f" (delta-v {speed(mk['delta_v_m_s'])}, final error {distance(mk['final_position_error_m'])}), so "
                    "the paper's MPC results do not follow from the same reading of table 3; the print does not say "
