@@ -16,10 +16,11 @@ then zero thrust. The command is always clipped to the limits.
 Two options, both off in the paper's form (``terminal: none``, ``soft: fallback``):
 
 - ``terminal: riccati``, stable by construction (module ``terminal``): after the
-  Nc free moves the plan follows a terminal LQR u = -K_f x (instead of holding
-  the last move) and pays the terminal cost x_Np' P_f x_Np, so the QP's cost is
-  the plan's infinite-horizon cost and the optimal cost decreases along the
-  closed loop. Its QP is solved whitened (see :meth:`MpcController._build_stable`).
+  Nc free moves the plan follows a terminal LQR u = -K_f x - m d (instead of holding
+  the last move; -m d cancels the held disturbance estimate) and pays the terminal
+  cost x_Np' P_f x_Np, so without a disturbance the QP's cost is the plan's
+  infinite-horizon cost and the optimal cost decreases along the closed loop.
+  Its QP is solved whitened (see :meth:`MpcController._build_stable`).
 - ``soft: l1``, exact penalty: one QP with a slack per output bound priced per
   unit (L1) instead of the hard QP and its fallback (the hard QP is tried first
   only near the reference after a plan that kept the bounds, where the L1 QP is
@@ -268,8 +269,9 @@ class MpcController:
     def _build_stable(self, q, r) -> np.ndarray:
         """Stable by construction (``terminal: riccati``, module ``terminal``).
 
-        Nc free moves, then the terminal LQR u_k = -K_f x_k up to Np (instead of the held
-        last move), and the terminal cost x_Np' (P_f - Q_x) x_Np: the QP's cost is the
+        Nc free moves, then the terminal LQR u_k = -K_f x_k - m d up to Np (instead of the
+        held last move; -m d cancels the held disturbance, so the tail has no offset), and
+        the terminal cost x_Np' (P_f - Q_x) x_Np: with d = 0 the QP's cost is the
         infinite-horizon cost of the plan (tail inputs included). The rows are the paper's:
         the outputs y_1..y_Np [km] against eq 17's bounds. Returns L' (P = L L').
 

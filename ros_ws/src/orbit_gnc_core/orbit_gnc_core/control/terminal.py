@@ -104,7 +104,8 @@ def choose_gain_scale(model: DiscreteCW, q_state, r, u_limit_N, region_m: float)
 
 @dataclass(frozen=True)
 class DualModePrediction:
-    """Predictions over Np steps: Nc free moves, then u_k = -K_f x_k (k = Nc .. Np-1).
+    """Predictions over Np steps: Nc free moves, then u_k = -K_f x_k - m d (k = Nc .. Np-1):
+    the terminal LQR, with the held disturbance estimate d [m/s^2] cancelled (m the mass).
 
     Every map is ``F @ [x0; d] + G @ W`` with W the Nc moves normalised by the thrust limit:
     ``y`` the positions y_1..y_Np (3Np rows, m), ``u_tail`` the terminal controller's
@@ -126,6 +127,11 @@ def dual_mode_prediction(model: DiscreteCW, n_pred: int, n_ctrl: int, u_max_N: n
     fx = np.hstack((np.eye(6), np.zeros((6, 3))))   # x_k = fx [x0; d] + gx W
     gx = np.zeros((6, n_w))
     d_in = np.hstack((np.zeros((6, 6)), bd))
+    # The tail cancels the held disturbance: B = Bd / m, so -m d is exactly the thrust that
+    # offsets d. Without it u = -K_f x settles at an offset (I - A + B K_f)^-1 Bd d, a few cm
+    # below eq 17's dy >= 0 for the slow K_f: every long plan then priced a violation, and
+    # each L1 QP ran to 3,400 OSQP iterations once the chaser had settled (docs/leo_stable_mpc.md).
+    u_ff = np.hstack((np.zeros((3, 6)), -model.mass_kg * np.eye(3)))
     fy, gy, fu, gu = [], [], [], []
     for k in range(n_pred):
         if k < n_ctrl:
@@ -133,8 +139,8 @@ def dual_mode_prediction(model: DiscreteCW, n_pred: int, n_ctrl: int, u_max_N: n
             gx = a @ gx
             gx[:, 3 * k:3 * k + 3] += b
         else:
-            # u_k = -K_f x_k, in N
-            fu.append(-k_f @ fx)
+            # u_k = -K_f x_k - m d, in N
+            fu.append(-k_f @ fx + u_ff)
             gu.append(-k_f @ gx)
             fx = a @ fx + model.B @ fu[-1] + d_in
             gx = a @ gx + model.B @ gu[-1]
