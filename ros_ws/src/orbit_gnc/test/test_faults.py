@@ -31,7 +31,7 @@ LONG_SCENARIO = 'leo_mpc'
 # it converges; docs/leo_stable_mpc.md), and a CI run met the ground at step 6,539. The stable
 # form converges after a coasted step anywhere, so the respawn test flies it.
 RESUME_SCENARIO = 'leo_mpc_stable'
-RESUMED_M = 1.0  # the stable form ends within 3 mm of the reference after 10,000 steps
+RESUMED_M = 1.0  # the stable form ends within mm of the reference after 10,000 steps (docs/leo_stable_mpc.md)
 # An intrusion makes the plant coast for thousands of steps (the foreign writer's 20 s lease),
 # and the chaser drifts: from the paper's 1 km start hundreds of km along-track, from rest at the
 # reference about 12 km (drag on the chaser, none on the reference). The paper's MPC, resuming
