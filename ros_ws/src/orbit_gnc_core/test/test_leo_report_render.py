@@ -137,3 +137,29 @@ def test_manoeuvre_window_covers_the_settling(report):
     res = report['results']
     w = leo_figures.manoeuvre_window_s(res, res['_traj'])
     assert res['runs']['mpc']['settle_time_s'] < w <= 9600.0
+
+
+def test_the_stable_mpc_is_on_the_frontier_and_through_every_disturbance_case(report):
+    """Issue 11: every controller on the frontier, and report.md holds every disturbance case of
+    the stable MPC, next to the paper's MPC."""
+    from orbit_gnc_core.experiments import leo_robustness
+    res, text = report['results'], report['text']
+    for name in ('mpc_stable', 'mpc_stable_np20_nc8', 'mpc_stable_np40_nc10', 'mpc_stable_np80_nc20'):
+        run = res['runs'][name]
+        assert run['settle_time_s'] is not None and run['fuel_ratio'] is not None, name
+        assert f'`{name}`' in text
+    rob = res['robustness']
+    assert set(rob['cases']) == {'mpc', 'mpc_stable'}
+    expected = list(leo_robustness.disturbance_cases(report['sc']))
+    for name, rows in rob['cases'].items():
+        assert [r['case'] for r in rows] == expected, name
+    assert all(r['converged'] for r in rob['cases']['mpc_stable'])
+    assert not all(r['converged'] for r in rob['cases']['mpc'])    # a lost first command knocks it over
+    section = text.split('## The stable MPC under disturbances')[1].split('\n## ')[0]
+    for case in expected:
+        assert section.count(f'| `{case}` |') == 1, case
+    # The nominal case is the frontier's run: the same scenario through the same loop.
+    nominal, run = rob['cases']['mpc_stable'][0], res['runs']['mpc_stable']
+    assert nominal['settle_time_s'] == run['settle_time_s']
+    assert nominal['delta_v_m_s'] == pytest.approx(run['delta_v_m_s'], rel=1e-9)
+    assert set(rob['violation_over_time']) == {'mpc', 'mpc_stable'}

@@ -1,12 +1,14 @@
 """``orbit-gnc experiment leo``: the LEO paper's experiment, in-process.
 
 Runs uncontrolled drift, the paper's MPC, raw and saturated LQR, the horizon
-sweep, the fuel-optimal MPC, and diagnostic variants (forward-Euler prediction,
-dx >= 0 bound only, Keplerian reference, LQR at 10 s and 1 s and with Q read per
-km^2, sample-time sweep at Np = 10); computes the LP bounds and the LP time-fuel
-frontier (with and without the dx >= 0 bound) and places every run on it
-(``lp_fuel_bound_m_s``, ``fuel_ratio``); writes ``results.json``, PNG figures
-and ``report.md`` into ``--out``.
+sweep, the stable quadratic MPC at the same horizons, the fuel-optimal MPC, and
+diagnostic variants (forward-Euler prediction, dx >= 0 bound only, Keplerian
+reference, LQR at 10 s and 1 s and with Q read per km^2, sample-time sweep at
+Np = 10); computes the LP bounds and the LP time-fuel frontier (with and without
+the dx >= 0 bound) and places every run on it (``lp_fuel_bound_m_s``,
+``fuel_ratio``); runs the paper's and the stable MPC through the disturbance
+cases of ``leo_robustness`` (``robustness``); writes ``results.json``, PNG
+figures and ``report.md`` into ``--out``.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from ..constants import earth_constants
 from ..leo.simulation import run_closed_loop
 from ..metrics import leo_metrics
 from ..scenario import deep_merge, load_scenario
-from . import leo_figures, leo_report
+from . import leo_figures, leo_report, leo_robustness
 
 IDEAL_ACTUATOR_N = 1.0e9   # "unsaturated" LQR: the plant gives whatever is asked (paper's LQR)
 HORIZONS = [(20, 8), (40, 10), (80, 20)]
@@ -37,6 +39,16 @@ FRONTIER_POINTS = 16
 LP_DT_S = 10.0                # the LP bounds' sample time
 RADIAL_KEPT_M = 1.0           # a run keeps dx >= 0 (and gets the dx-bound ratio) if its min dx >= -this
 MPC_KINDS = ('mpc', 'mpc_fuel')
+STABLE_SCENARIO = 'leo_mpc_stable'   # its controller.mpc options make the stable form
+STABLE_OPTIONS = ('terminal', 'soft')   # what leo_mpc_stable.yaml sets over leo.yaml
+ROBUSTNESS_RUNS = ('mpc', 'mpc_stable')   # the MPCs flown through the disturbance cases
+
+
+def stable_mpc_options() -> dict:
+    """The stable form's ``controller.mpc`` options, as ``config/leo_mpc_stable.yaml`` sets them
+    (the one place they are defined), to merge over the experiment's own MPC."""
+    mpc = load_scenario(STABLE_SCENARIO)['controller']['mpc']
+    return {k: mpc[k] for k in STABLE_OPTIONS}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -85,6 +97,11 @@ def run_plan(sc: dict, sweep: bool = True) -> dict:
     }
     for n_p, n_c in HORIZONS:
         plan[f'mpc_np{n_p}_nc{n_c}'] = (deep_merge(sc, {'controller': {'mpc': {'np': n_p, 'nc': n_c}}}), 'mpc')
+    stable = stable_mpc_options()
+    plan['mpc_stable'] = (deep_merge(sc, {'controller': {'mpc': stable}}), 'mpc')
+    for n_p, n_c in HORIZONS:
+        plan[f'mpc_stable_np{n_p}_nc{n_c}'] = (
+            deep_merge(sc, {'controller': {'mpc': {**stable, 'np': n_p, 'nc': n_c}}}), 'mpc')
     plan['mpc_euler'] = (deep_merge(sc, {'controller': {'mpc': {'discretisation': 'euler'}}}), 'mpc')
     plan['mpc_dx_bound_only'] = (deep_merge(sc, {'controller': {'mpc': {
         'output_min_m': [0.0, None, None], 'output_max_m': [mpc['output_max_m'][0], None, None]}}}), 'mpc')
@@ -126,7 +143,39 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
     place_on_frontier(sc, plan, runs)
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
-            'runs': runs, 'environment': {'python': platform.python_version()}, '_traj': trajectories}
+            'runs': runs, 'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS}, progress),
+            'environment': {'python': platform.python_version()}, '_traj': trajectories}
+
+
+def robustness(scenarios: dict, progress: bool = False) -> dict:
+    """Each MPC ({run name: its scenario}) through ``leo_robustness``'s disturbance cases.
+
+    Returns {'cases': {run: [row dicts]}, 'violation_over_time': {run: [[t_s, m], ...]} (the
+    nominal case's largest eq 17 violation per 600 s window), and the disturbances' sizes}."""
+    cases = {n: leo_robustness.disturbance_cases(case) for n, case in scenarios.items()}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=sum(len(c) for c in cases.values()), unit='case', leave=False)
+    out = {'cases': {}, 'violation_over_time': {},
+           'push_N': leo_robustness.PUSH_N, 'drag_error': leo_robustness.DRAG_ERROR,
+           'misalign_deg': leo_robustness.MISALIGN_DEG}
+    for name, case in scenarios.items():
+        rows = []
+        for cname, make in cases[name].items():
+            if bar is not None:
+                bar.set_description(f'{name}: {cname}')
+            plant, controller, dist = make()
+            traj = leo_robustness.run_case(case, controller, plant, dist)
+            rows.append(leo_robustness.row_of(cname, case, traj).as_dict())
+            if cname == 'nominal':
+                out['violation_over_time'][name] = [list(p) for p in leo_robustness.violation_over_time(case, traj)]
+            if bar is not None:
+                bar.update(1)
+        out['cases'][name] = rows
+    if bar is not None:
+        bar.close()
+    return out
 
 
 def _run_metrics(sc, case, kind, traj) -> dict:

@@ -660,6 +660,13 @@ def _label_points(ax, points, dx_frac=0.03):
                     bbox={'fc': 'white', 'ec': 'none', 'alpha': 0.75, 'pad': 0.4})
 
 
+def _frontier_marker(name: str, ideal: bool) -> str:
+    """x: an ideal actuator, *: the fuel-optimal MPC, D (diamond): the stable MPC, o: other MPCs."""
+    if ideal:
+        return 'x'
+    return '*' if name.startswith('mpc_fuel') else ('D' if name.startswith('mpc_stable') else 'o')
+
+
 def _frontier_figure(path, results):
     """Delta-v against settle time: the LP frontiers as curves, every run that settled as a point
     in its family's colour; the right panel zooms on the frontier's knee, where the constrained
@@ -681,10 +688,10 @@ def _frontier_figure(path, results):
         for name in shown:
             r = results['runs'][name]
             ideal = r.get('lp_fuel_bound_note', '').startswith('ideal')
-            marker = 'x' if ideal else ('*' if name.startswith('mpc_fuel') else 'o')
+            marker = _frontier_marker(name, ideal)
             ax.plot(r['settle_time_s'] / st, r['delta_v_m_s'], marker, color=_colour(name, results),
-                    ms=12 if marker == '*' else 7, mec='k' if marker == 'o' else None,
-                    mew=0.5 if marker == 'o' else 1.5)
+                    ms=12 if marker == '*' else 7, mec='k' if marker in 'oD' else None,
+                    mew=0.5 if marker in 'oD' else 1.5)
         ax.set_yscale('log')
         ax.set_xlabel(f'manoeuvre (settle) time [{unit}]')
         ax.set_ylabel('delta-v, sum over axes [m/s]')
@@ -698,14 +705,16 @@ def _frontier_figure(path, results):
         labelled = [n for n in shown if k == 1 or n not in in_zoom]
         _label_points(ax, [(results['runs'][n]['settle_time_s'] / st, results['runs'][n]['delta_v_m_s'], n)
                            for n in labelled])
-    axes[0].set_title('every run that settled (x: ideal actuator, *: fuel-optimal MPC, o: other MPC)')
+    axes[0].set_title('every run that settled (x: ideal actuator, *: fuel-optimal MPC, D: stable MPC, '
+                      'o: other MPC)')
     axes[1].set_title(f'zoom: {duration(zoom[0])} to {duration(zoom[1])}')
     fig.suptitle('Time-fuel frontier (LP on the CW model) and every LEO run that settled')
     _legend_below(fig, axes, ncol=3)
     text = ('The LP time-fuel frontier: the least delta-v that brings the initial error to rest at the origin in '
             'exactly the time on the x axis (solid: thrust limits alone; dashed: also dx >= 0), and every run that '
             'settled at (settle time, delta-v); colour: controller family (blue MPC, green fuel-optimal MPC, orange '
-            'LQR with an ideal actuator, marked x: above the thrust limits the frontier assumes). Right: zoom on the '
+            'LQR with an ideal actuator, marked x: above the thrust limits the frontier assumes; diamonds: the '
+            'stable quadratic MPC). Right: zoom on the '
             'knee; runs at the same point share a label.')
     if unsettled:
         text += ' Not settled, not shown: ' + ', '.join(f'`{n}`' for n in unsettled) + '.'

@@ -35,6 +35,10 @@ RUN_DESCRIPTIONS = {
     'lqr_saturated': 'the same LQR, its command clipped at 0.2 N per axis',
     'mpc_np20_nc8': 'MPC with Np = 20, Nc = 8', 'mpc_np40_nc10': 'MPC with Np = 40, Nc = 10',
     'mpc_np80_nc20': 'MPC with Np = 80, Nc = 20',
+    'mpc_stable': "the stable quadratic MPC (`leo_mpc_stable`): the paper's Np, Nc, Q, R, then the terminal LQR "
+                  "u = -K_f x - m d and its cost to go, eq 17 bounds as an exact L1 penalty",
+    'mpc_stable_np20_nc8': 'the stable MPC with Np = 20, Nc = 8', 'mpc_stable_np40_nc10': 'the stable MPC with '
+    'Np = 40, Nc = 10', 'mpc_stable_np80_nc20': 'the stable MPC with Np = 80, Nc = 20',
     'mpc_euler': "MPC predicting with the paper's forward-Euler model (eq 10) instead of the exact ZOH one",
     'mpc_dx_bound_only': "MPC with only eq 17's dx >= 0 as a lower bound (dy, dz free)",
     'mpc_keplerian_reference': 'MPC with a reference orbit that feels no J2: the thrusters must cancel the '
@@ -503,6 +507,57 @@ def _fuel_mpc_section(doc, results):
                 'spends fuel on the least violation.', '')
 
 
+ROBUSTNESS_CASES = {
+    'nominal': 'no disturbance',
+    'drop': 'the first k commands never reach the plant (zero thrust); the controller does not know',
+    'push': 'the first k commands replaced by the full thrust limit on each axis, opposite to the command',
+    'drag': "the plant's drag coefficient {drag} times the controller's disturbance model (its eq 18 feed-forward)",
+    'misalign': "the plant applies the thrusters' force rotated by {deg} degrees about that Hill axis",
+}
+
+
+def _robustness_section(doc, results):
+    rob = results.get('robustness')
+    if not rob or not {'mpc', 'mpc_stable'} <= set(rob['cases']):
+        return
+    paper = {r['case']: r for r in rob['cases']['mpc']}
+    stable = {r['case']: r for r in rob['cases']['mpc_stable']}
+    ok = {name: sum(r['converged'] for r in rows) for name, rows in rob['cases'].items()}
+    doc.add('## The stable MPC under disturbances (issue 11)', '',
+            f"The paper's MPC (`mpc`) and the stable form (`mpc_stable`) from the same start, each through the same "
+            f"{len(stable)} disturbance cases (`experiments/leo_robustness.py`). Converged in "
+            f"{ok['mpc']} of {len(paper)} (paper's form) and {ok['mpc_stable']} of {len(stable)} (stable form).", '')
+
+    def cells(r, violation):
+        if r is None:
+            return ['-'] * (5 if violation else 4)
+        out = ['yes' if r['converged'] else '**no**', _time(r['settle_time_s']), speed(r['delta_v_m_s'])]
+        return out + ([length(r['max_violation_m'])] if violation else []) + [length(r['final_error_m'])]
+
+    rows = [[f'`{c}`'] + cells(paper.get(c), False) + cells(stable.get(c), True) for c in stable]
+    drag = f"{1 - rob['drag_error']:g} or {1 + rob['drag_error']:g}"
+    kinds = {k: v.format(drag=drag, deg=f"{rob['misalign_deg']:g}") for k, v in ROBUSTNESS_CASES.items()}
+    doc.table(['case', 'paper: converged', 'settle', 'delta-v', 'final error', 'stable: converged', 'settle',
+               'delta-v', 'max eq 17 violation', 'final error'], rows,
+              legend={'case': '; '.join(f'{k}: {v}' for k, v in kinds.items()) + f" (push: {number(rob['push_N'])} N)",
+                      'converged': 'settled (within 10 m for good) and within 10 m at the end of the run',
+                      'settle': 'the first time after which the position error stays below 10 m',
+                      'delta-v': "from the thrusters' applied force over the whole run",
+                      'max eq 17 violation': "the largest distance of any position outside eq 17's box",
+                      'final error': 'the position error at the end of the run'}, align='llrrrlrrrr')
+    series = rob['violation_over_time']
+    names = [n for n in ('mpc', 'mpc_stable') if n in series]
+    n_win = min(len(series[n]) for n in names)
+    shown = min(n_win, 12)
+    rows = [[_time(series[names[0]][i][0])] + [length(series[n][i][1]) for n in names] for i in range(shown)]
+    if n_win > shown:
+        rows.append([f'after {_time(series[names[0]][shown - 1][0])} (max)']
+                    + [length(max(v for _, v in series[n][shown:])) for n in names])
+    doc.add('Eq 17 violation over time, nominal runs: the largest distance outside the box in each 600 s window.', '')
+    doc.table(['window end'] + [f'`{n}`' for n in names], rows,
+              legend={'window end': 'the end of the 600 s window (the last row: the largest after it)'})
+
+
 def _lqr_section(doc, results):
     runs, b = results['runs'], results['bounds']
     first = b.get('lqr_first_command_N')
@@ -573,6 +628,7 @@ def build(results: dict, figures: dict) -> tuple[str, int]:
     _runs_section(doc, results)
     _frontier_section(doc, results)
     _fuel_mpc_section(doc, results)
+    _robustness_section(doc, results)
     _lqr_section(doc, results)
     _figures_section(doc, ordered)
     return '\n'.join(doc.lines).rstrip('\n') + '\n', doc.tables
