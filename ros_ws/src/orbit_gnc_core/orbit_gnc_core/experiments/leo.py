@@ -61,6 +61,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--duration', type=float, default=None, metavar='S', help='simulated time per run [s]')
     parser.add_argument('--no-sweep', action='store_true', help='skip the sample-time sweep')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    parser.epilog = ("Runs, in process: uncontrolled drift, the paper's MPC and LQR (ideal and saturated), "
+                     'the horizon sweep, the stable MPC (terminal LQR, exact L1 penalty) at the same horizons, '
+                     'the fuel-optimal MPC, diagnostic variants and the sample-time sweep; the LP bounds and the '
+                     "time-fuel frontier; the paper's and the stable MPC through 12 disturbance cases (lost and "
+                     'reversed first commands, drag error, thrust misalignment). Writes results.json (each run '
+                     'with its LP fuel bound and fuel_ratio; robustness), report.md and PNG figures into --out.')
 
 
 def main(args) -> int:
