@@ -439,6 +439,9 @@ def cell_launch_sigkill(ctx):
 
 # --------------------------------------------------------------------------------------------
 # cells 10-11: an intruding publisher on /orbit/thrust_cmd
+# Steps of an intrusion cell's run: the intruder stays 3-4 s, and the plant coasts at full rate
+# while it is matched (12,000 steps took 2.4 s on a fast host: the run ended before it left).
+INTRUSION_STEPS = 48000
 INTRUDER = r'''
 import sys, time, math, rclpy
 from geometry_msgs.msg import WrenchStamped
@@ -501,6 +504,7 @@ def _intruder(ctx: Ctx, mode: str, n: int, seconds: float, clean_tag: str | None
 
 
 def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str) -> dict:
+    import numpy as np
     if not ok:
         row.fail('plant never started stepping')
     s = la.summary
@@ -532,12 +536,22 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
         if warns:
             row.note += (f", plant's 'coasting' warnings from {warns[0] - t_in:+.1f} s to "
                          f"{warns[-1] - t_in:+.1f} s after the intruder matched")
+    # Control must resume once the intruder has left: a recovery, and thrust in the last tenth.
+    # The plant coasts at full rate while the intruder is matched, so the run is long enough
+    # (INTRUSION_STEPS) for the intrusion to end inside it on a fast host too.
+    if res.get('recoveries', 0) < 1:
+        row.fail(f"control did not resume after the intruder left (recoveries {res.get('recoveries', 0)})")
+    u = res.get('u_hill_N')
+    if u is not None and len(u):
+        tail = np.asarray(u)[-max(1, len(u) // 10):]
+        row.note += (f"; after it left: recoveries {res.get('recoveries', 0)}, thrust applied in "
+                     f"{int((np.abs(tail).sum(axis=1) > 0).sum())} of the last {len(tail)} steps")
     return res
 
 
 def cell_bad_commands(ctx: Ctx) -> Row:
     row = Row('intruder publishing NaN / wrong-frame / malformed thrust commands')
-    n = 12000
+    n = INTRUSION_STEPS
     la, rc, ok, ilog = _intruder(ctx, 'bad', n, 4.0)
     _judge_intrusion(row, la, rc, ok, n, ilog)
     return row
@@ -546,7 +560,7 @@ def cell_bad_commands(ctx: Ctx) -> Row:
 def cell_intruder_valid(ctx: Ctx) -> Row:
     import numpy as np
     row = Row('intruder publishing valid stamp-0 thrust commands')
-    n = 12000
+    n = INTRUSION_STEPS
     la, rc, ok, ilog = _intruder(ctx, 'valid', n, 3.0)
     res = _judge_intrusion(row, la, rc, ok, n, ilog)
     clean = ctx.launch(_at_rest(ctx), '--duration', n * DT, tag='clean')
