@@ -37,7 +37,8 @@ RESUMED_M = 1.0  # the stable form ends within mm of the reference after 10,000 
 # reference about 12 km (drag on the chaser, none on the reference). The paper's MPC, resuming
 # 12 km out, lowers the chaser into the ground (plant state failed at step 4,912 of this test,
 # rc 1; in process from that state: step 1,501). The stable form converges from there (6 mm
-# after 8,000 steps), so the intrusion test flies it, from rest: the run tests the refusal.
+# after 8,000 steps), so the intrusion test flies it, from rest: the run tests the refusal and that
+# control resumes once the intruder has left.
 AT_REST = {'extends': 'leo_mpc_stable', 'name': 'leo_mpc_stable_at_rest',
            'initial_state_hill': {'position_m': [0.0, 0.0, 0.0], 'velocity_m_s': [0.0, 0.0, 0.0]}}
 
@@ -48,6 +49,9 @@ def _at_rest_scenario(tmp_path) -> str:
     path.write_text(yaml.safe_dump(AT_REST))
     return str(path)
 INTRUSION_S = 2.0  # how long the stray publisher sends [s]
+# The plant coasts at full rate while the intruder is matched: 10,000 steps can end before it
+# leaves on a fast host (docs/fault_matrix.md), so the intrusion run is 5 times as long.
+INTRUSION_RUN_S = 5 * LONG_S
 
 
 def _launch(tmp_path, *args, run='run'):
@@ -169,7 +173,7 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
     from orbit_gnc.ros.qos import COMMAND_QOS
 
     with private_domain() as domain:
-        proc, run_dir = _launch(tmp_path, _at_rest_scenario(tmp_path), '--duration', str(LONG_S),
+        proc, run_dir = _launch(tmp_path, _at_rest_scenario(tmp_path), '--duration', str(INTRUSION_RUN_S),
                                 '--domain-id', str(domain))
         _wait_stepping(run_dir, proc)
         obs = Observer(domain, 'stray_commander')
@@ -193,6 +197,7 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
     assert 'stray_commander' in summary['intruders']
     r = load_result(run_dir / 'result.json')
     assert r['commands']['position']['rejected_unauthorized'] > 0
+    assert r['recoveries'] >= 1, r     # once it left, the plant obeyed its own controller again
     assert 'unexpected' in err
     _no_tracebacks(run_dir)
 
