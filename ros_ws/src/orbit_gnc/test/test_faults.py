@@ -48,6 +48,8 @@ def _at_rest_scenario(tmp_path) -> str:
     path = tmp_path / 'leo_mpc_stable_at_rest.yaml'
     path.write_text(yaml.safe_dump(AT_REST))
     return str(path)
+
+
 INTRUSION_S = 2.0  # how long the stray publisher sends [s]
 # The plant coasts at full rate while the intruder is matched: 10,000 steps can end before it
 # leaves on a fast host (docs/fault_matrix.md), so the intrusion run is 5 times as long.
