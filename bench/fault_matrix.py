@@ -283,17 +283,27 @@ def _ctrl_kill(ctx: Ctx, respawn: bool, rate: float | None) -> Row:
             if not (res.get('recoveries', 0) >= 1 or (s['coast_steps'] == 0 and s['controller_timeouts'] == 0)):
                 row.fail('control did not resume (recoveries 0)')
             # control resumed: thrust applied (coasting applies none) in the last 10 % of steps
-            u = res.get('u_hill_N')
-            if u is not None and len(u):
-                tail = u[-max(1, len(u) // 10):]
-                active = int((abs(tail).sum(axis=1) > 0).sum())
-                row.note += f'; thrust applied in {active} of the last {len(tail)} steps'
-                if active < len(tail) // 2:
+            tail = thrust_at_the_end(res)
+            if tail is not None:
+                active, n = tail
+                row.note += f'; thrust applied in {active} of the last {n} steps'
+                if active < n // 2:
                     row.fail('control did not resume (no thrust at the end)')
         elif not s['coast_steps'] > 0:
             row.fail('coast_steps 0 after the controller died')
     check_logs(row, la)
     return row
+
+
+def thrust_at_the_end(res: dict):
+    """(steps with thrust applied, steps) over the last tenth of a run's steps: coasting applies
+    none, so this shows whether the controller steered at the end; None without a trajectory."""
+    import numpy as np
+    u = res.get('u_hill_N')
+    if u is None or not len(u):
+        return None
+    tail = np.asarray(u)[-max(1, len(u) // 10):]
+    return int((np.abs(tail).sum(axis=1) > 0).sum()), len(tail)
 
 
 def cell_ctrl_kill(ctx):
@@ -504,7 +514,6 @@ def _intruder(ctx: Ctx, mode: str, n: int, seconds: float, clean_tag: str | None
 
 
 def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str) -> dict:
-    import numpy as np
     if not ok:
         row.fail('plant never started stepping')
     s = la.summary
@@ -541,11 +550,10 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
     # (INTRUSION_STEPS) for the intrusion to end inside it on a fast host too.
     if res.get('recoveries', 0) < 1:
         row.fail(f"control did not resume after the intruder left (recoveries {res.get('recoveries', 0)})")
-    u = res.get('u_hill_N')
-    if u is not None and len(u):
-        tail = np.asarray(u)[-max(1, len(u) // 10):]
+    tail = thrust_at_the_end(res)
+    if tail is not None:
         row.note += (f"; after it left: recoveries {res.get('recoveries', 0)}, thrust applied in "
-                     f"{int((np.abs(tail).sum(axis=1) > 0).sum())} of the last {len(tail)} steps")
+                     f"{tail[0]} of the last {tail[1]} steps")
     return res
 
 

@@ -120,8 +120,7 @@ def test_a_settled_long_horizon_plan_keeps_the_bounds_exactly():
 
 # -- every sweep horizon at dt 10, 30, 60 s ------------------------------------------------
 GRID = [(dt, h) for dt in rob.GRID_DT_S for h in rob.grid_horizons(STABLE)]
-# the suite's slowest tests (timings: docs/testing.md; why dt 60 s, Np 80 is the slowest of all:
-# docs/leo_stable_mpc.md, 'Limits and doubts')
+# the suite's slowest tests, dt 10 s at long horizons (timings: docs/testing.md)
 SLOW = {(10.0, (40, 10)), (10.0, (80, 20))}
 
 

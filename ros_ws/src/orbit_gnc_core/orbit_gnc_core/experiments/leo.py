@@ -157,32 +157,22 @@ def robustness(scenarios: dict, progress: bool = False) -> dict:
     """Each MPC ({run name: its scenario}) through ``leo_robustness``'s disturbance cases.
 
     Returns {'cases': {run: [row dicts]}, 'violation_over_time': {run: [[t_s, m], ...]} (the
-    nominal case's largest eq 17 violation per 600 s window), and the disturbances' sizes}."""
-    cases = {n: leo_robustness.disturbance_cases(case) for n, case in scenarios.items()}
+    nominal case's largest eq 17 violation per 600 s window), and 'case_kinds' (what each kind
+    of case does)}."""
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=sum(len(c) for c in cases.values()), unit='case', leave=False)
-    out = {'cases': {}, 'violation_over_time': {},
-           'push_N': leo_robustness.PUSH_N, 'drag_error': leo_robustness.DRAG_ERROR,
-           'misalign_deg': leo_robustness.MISALIGN_DEG}
+        n = sum(len(leo_robustness.disturbance_cases(case)) for case in scenarios.values())
+        bar = tqdm(total=n, unit='case', leave=False)
+    out = {'cases': {}, 'violation_over_time': {}, 'case_kinds': dict(leo_robustness.CASE_KINDS)}
     for name, case in scenarios.items():
-        rows = []
-        for cname, make in cases[name].items():
-            if bar is not None:
-                bar.set_description(f'{name}: {cname}')
-            plant, controller, dist = make()
-            traj = leo_robustness.run_case(case, controller, plant, dist)
-            rows.append(leo_robustness.row_of(cname, case, traj).as_dict())
-            if cname == 'nominal':
-                out['violation_over_time'][name] = [list(p) for p in leo_robustness.violation_over_time(case, traj)]
-            if bar is not None:
-                bar.update(1)
-        out['cases'][name] = rows
+        pairs = leo_robustness.disturbance_table(case, keep=True, progress=bar)
+        out['cases'][name] = [row.as_dict() for row, _ in pairs]
+        nominal = next(traj for row, traj in pairs if row.case == 'nominal')
+        out['violation_over_time'][name] = [list(p) for p in leo_robustness.violation_over_time(case, nominal)]
     if bar is not None:
         bar.close()
     return out
-
 
 def _run_metrics(sc, case, kind, traj) -> dict:
     e = earth_constants(sc.get('constants'))

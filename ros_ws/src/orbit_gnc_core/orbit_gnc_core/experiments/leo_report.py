@@ -507,15 +507,6 @@ def _fuel_mpc_section(doc, results):
                 'spends fuel on the least violation.', '')
 
 
-ROBUSTNESS_CASES = {
-    'nominal': 'no disturbance',
-    'drop': 'the first k commands never reach the plant (zero thrust); the controller does not know',
-    'push': 'the first k commands replaced by the full thrust limit on each axis, opposite to the command',
-    'drag': "the plant's drag coefficient {drag} times the controller's disturbance model (its eq 18 feed-forward)",
-    'misalign': "the plant applies the thrusters' force rotated by {deg} degrees about that Hill axis",
-}
-
-
 def _robustness_section(doc, results):
     rob = results.get('robustness')
     if not rob or not {'mpc', 'mpc_stable'} <= set(rob['cases']):
@@ -535,11 +526,9 @@ def _robustness_section(doc, results):
         return out + ([length(r['max_violation_m'])] if violation else []) + [length(r['final_error_m'])]
 
     rows = [[f'`{c}`'] + cells(paper.get(c), False) + cells(stable.get(c), True) for c in stable]
-    drag = f"{1 - rob['drag_error']:g} or {1 + rob['drag_error']:g}"
-    kinds = {k: v.format(drag=drag, deg=f"{rob['misalign_deg']:g}") for k, v in ROBUSTNESS_CASES.items()}
     doc.table(['case', 'paper: converged', 'settle', 'delta-v', 'final error', 'stable: converged', 'settle',
                'delta-v', 'max eq 17 violation', 'final error'], rows,
-              legend={'case': '; '.join(f'{k}: {v}' for k, v in kinds.items()) + f" (push: {number(rob['push_N'])} N)",
+              legend={'case': '; '.join(f'{k}: {v}' for k, v in rob['case_kinds'].items()),
                       'converged': 'settled (within 10 m for good) and within 10 m at the end of the run',
                       'settle': 'the first time after which the position error stays below 10 m',
                       'delta-v': "from the thrusters' applied force over the whole run",

@@ -53,6 +53,17 @@ def build_mpc(sc: dict) -> MpcController:
     return make_position_controller(sc, 'mpc')   # the one place that maps the YAML to a controller
 
 
+# What each kind of case does (report.md's legend; the module docstring says the same at length).
+CASE_KINDS = {
+    'nominal': 'no disturbance',
+    'drop': 'the first k commands never reach the plant (zero thrust); the controller does not know',
+    'push': f'the first k commands replaced by {PUSH_N:g} N on each axis, opposite to the command',
+    'drag': (f"the plant's drag coefficient {1 - DRAG_ERROR:g} or {1 + DRAG_ERROR:g} times the controller's "
+             'disturbance model (its eq 18 feed-forward)'),
+    'misalign': f"the plant applies the thrusters' force rotated by {MISALIGN_DEG:g} degrees about that Hill axis",
+}
+
+
 # -- wrappers -----------------------------------------------------------------
 class CommandOverride:
     """The controller, with its first ``k`` commands lost (``drop``) or reversed at full thrust (``push``)."""
@@ -197,16 +208,22 @@ def disturbance_cases(sc: dict) -> dict:
     return cases
 
 
-def disturbance_table(sc: dict, cases=None, keep=False) -> list:
-    """One :class:`Row` per disturbance case (``cases``: a subset of names); ``keep``: (row, traj) pairs."""
+def disturbance_table(sc: dict, cases=None, keep=False, progress=None) -> list:
+    """One :class:`Row` per disturbance case (``cases``: a subset of names); ``keep``: (row, traj) pairs.
+
+    ``progress``: a tqdm-like bar, told each case's name and advanced by one after it."""
     table = []
     for name, make in disturbance_cases(sc).items():
         if cases is not None and name not in cases:
             continue
+        if progress is not None:
+            progress.set_description(name)
         plant, controller, dist = make()
         traj = run_case(sc, controller, plant, dist)
         row = row_of(name, sc, traj)
         table.append((row, traj) if keep else row)
+        if progress is not None:
+            progress.update(1)
     return table
 
 
