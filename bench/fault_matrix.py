@@ -449,8 +449,8 @@ def cell_launch_sigkill(ctx):
 
 # --------------------------------------------------------------------------------------------
 # cells 10-11: an intruding publisher on /orbit/thrust_cmd
-# Steps of an intrusion cell's run: the intruder stays 3-4 s, and the plant coasts at full rate
-# while it is matched (12,000 steps took 2.4 s on a fast host: the run ended before it left).
+# Steps of an intrusion cell's run: the intruder stays 3-4 s, and the run must outlast it on a
+# fast host too (12,000 steps took 2.4 s on one: the run ended before the intruder left).
 INTRUSION_STEPS = 48000
 INTRUDER = r'''
 import sys, time, math, rclpy
@@ -537,7 +537,7 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
     # how long the plant coasted compared with how long the intruder was there (wall clock)
     t_in, t_out = re.search(r'matched \d+ at ([\d.]+)', ilog), re.search(r'left at ([\d.]+)', ilog)
     log = (la.run_dir / 'logs' / f'{PLANT}.log')
-    warns = [float(m.group(1)) for m in re.finditer(r'\[WARN\] \[([\d.]+)\] \[orbit_sim_node\]: no command',
+    warns = [float(m.group(1)) for m in re.finditer(r'\[WARN\] \[([\d.]+)\] \[orbit_sim_node\]: .*coasting',
                                                     log.read_text(errors='replace'))] if log.exists() else []
     if t_in and t_out:
         t_in, t_out = float(t_in.group(1)), float(t_out.group(1))
@@ -545,15 +545,19 @@ def _judge_intrusion(row: Row, la: Launch, rc: int, ok: bool, n: int, ilog: str)
         if warns:
             row.note += (f", plant's 'coasting' warnings from {warns[0] - t_in:+.1f} s to "
                          f"{warns[-1] - t_in:+.1f} s after the intruder matched")
-    # Control must resume once the intruder has left: a recovery, and thrust in the last tenth.
-    # The plant coasts at full rate while the intruder is matched, so the run is long enough
-    # (INTRUSION_STEPS) for the intrusion to end inside it on a fast host too.
-    if res.get('recoveries', 0) < 1:
-        row.fail(f"control did not resume after the intruder left (recoveries {res.get('recoveries', 0)})")
+    # Control must resume once the intruder has left: thrust (coasting applies none) in the last
+    # tenth of the steps. The plant coasts a refused step as soon as the controller's (refused)
+    # answer to it arrives, so the controller keeps pace and no backlog of states is answered
+    # stale afterwards (before that pacing: about 10,500 stale answers after a 3-4 s intrusion).
     tail = thrust_at_the_end(res)
-    if tail is not None:
-        row.note += (f"; after it left: recoveries {res.get('recoveries', 0)}, thrust applied in "
-                     f"{tail[0]} of the last {tail[1]} steps")
+    if tail is None or tail[0] < tail[1]:
+        row.fail(f'control did not resume after the intruder left (thrust at the end: {tail})')
+    else:
+        row.note += f'; after it left: thrust applied in {tail[0]} of the last {tail[1]} steps'
+    stale, coasted = cmds.get('rejected_stale', 0), (s or {}).get('coast_steps', 0)
+    row.note += f', {stale} answers refused as stale'
+    if stale > max(10, coasted // 10):
+        row.fail(f'{stale} answers refused as stale after {coasted} coasted steps: a backlog')
     return res
 
 
@@ -957,8 +961,8 @@ ABOUT = {
     'launch_sigint': 'SIGINT the launcher: rc 130, no node left, bag readable',
     'launch_sigterm': 'SIGTERM the launcher: rc 130, no node left, bag readable',
     'launch_sigkill': 'SIGKILL the launcher: nodes gone within 10 s, bag readable after recover',
-    'bad_commands': 'intruder sends NaN / wrong-frame / malformed thrust: rc 3, intruder named',
-    'intruder_valid': 'intruder sends valid stamp-0 thrust: rc 3, named; trajectory vs a clean run',
+    'bad_commands': 'intruder sends NaN / wrong-frame / malformed thrust: rc 3, intruder named, control resumes, no stale backlog',
+    'intruder_valid': 'intruder sends valid stamp-0 thrust: rc 3, named, control resumes, no stale backlog; trajectory vs a clean run',
     'same_domain': 'second launch on a busy --domain-id: rc 2, one line; first run rc 0',
     'bag_bitflips': '50 one-bit flips in chunk data: metrics/verify refuse (rc 1) or same output',
     'bag_truncate': 'cut the .mcap at 5 random offsets + in chunk 0: recover, verify rc 0/3',

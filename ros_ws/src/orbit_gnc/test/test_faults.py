@@ -51,8 +51,8 @@ def _at_rest_scenario(tmp_path) -> str:
 
 
 INTRUSION_S = 2.0  # how long the stray publisher sends [s]
-# The plant coasts at full rate while the intruder is matched: 10,000 steps can end before it
-# leaves on a fast host (docs/fault_matrix.md), so the intrusion run is 5 times as long.
+# The run must outlast the intrusion: 10,000 steps can end before the intruder leaves on a fast
+# host (docs/fault_matrix.md), so the intrusion run is 5 times as long.
 INTRUSION_RUN_S = 5 * LONG_S
 
 
@@ -199,7 +199,13 @@ def test_intruding_publisher_is_refused_and_reported(tmp_path):
     assert 'stray_commander' in summary['intruders']
     r = load_result(run_dir / 'result.json')
     assert r['commands']['position']['rejected_unauthorized'] > 0
-    assert r['recoveries'] >= 1, r     # once it left, the plant obeyed its own controller again
+    # Once it left, the plant obeyed its own controller again (coasting applies no thrust). The
+    # refused steps were paced by the controller's refused answers, so no backlog of states was
+    # answered stale afterwards (unpaced, about as many stale answers as coasted steps).
+    u = np.asarray(r['u_hill_N'])
+    assert np.all(np.abs(u[-len(u) // 10:]).sum(axis=1) > 0), 'control did not resume'
+    cmds = r['commands']['position']
+    assert cmds['rejected_stale'] <= max(10, summary['coast_steps'] // 10), (cmds, summary['coast_steps'])
     assert 'unexpected' in err
     _no_tracebacks(run_dir)
 

@@ -22,22 +22,39 @@ def test_gate_collects_rejects_and_times_out():
 def test_gate_coasts_on_a_gone_controller_at_once_unless_a_respawn_is_awaited():
     g = LockstepGate(['position'], timeout_s=5.0, lost_wait_s=0.2, resend_period_s=0.5)
     g.begin(100, now_s=0.0)
-    g.mark_absent(gone=['position'], refused=[], now_s=0.0)
+    g.mark_absent(gone=['position'], now_s=0.0)
     assert g.expire(0.0) == ['position'] and not g.holding(0.0)      # no respawn: coast now
 
     g = LockstepGate(['position'], timeout_s=5.0, lost_wait_s=0.2, resend_period_s=0.5,
                      respawn_wait_s=30.0)
     g.begin(100, now_s=10.0)
-    g.mark_absent(gone=['position'], refused=[], now_s=10.0)
+    g.mark_absent(gone=['position'], now_s=10.0)
     assert g.holding(39.0) and g.expire(39.0) == []                  # time stands still
-    g.mark_absent(gone=['position'], refused=[], now_s=20.0)         # still gone: since 10 s
+    g.mark_absent(gone=['position'], now_s=20.0)                     # still gone: since 10 s
     assert g.expire(40.0) == ['position'] and not g.holding(40.0)    # given up after 30 s
-    g.begin(200, now_s=41.0)
-    g.mark_absent(gone=[], refused=['position'], now_s=41.0)         # an intruder: no hold
-    assert not g.holding(41.0) and g.expire(41.0) == ['position']
     g.begin(300, now_s=42.0)
-    g.mark_absent(gone=[], refused=[], now_s=42.0)                   # back in the graph
+    g.mark_absent(gone=[], now_s=42.0)                               # back in the graph
     assert g.offer('position', 300, 'u') == 'accepted' and g.complete() and g.recoveries == 1
+
+
+def test_gate_coasts_a_step_whose_answer_was_refused_at_the_controllers_pace():
+    # An intruder on the topic: the controller's answers are refused, and each one that answers
+    # the step coasts it at once, so the plant waits for the controller instead of coasting
+    # ahead of it (a backlog of states it would later answer stale).
+    g = LockstepGate(['position', 'attitude'], timeout_s=5.0, lost_wait_s=0.2, resend_period_s=0.5)
+    g.begin(100, now_s=0.0)
+    assert g.expire(1.0) == []                                        # waited for as usual
+    assert not g.refused('position', 99) and not g.refused('position', 101)   # not this step's
+    assert 'position' not in g.received
+    assert g.refused('position', 100) and not g.complete()            # this step's: coast it
+    assert not g.refused('position', 100)                             # once
+    assert g.offer('attitude', 100, 't') == 'accepted' and g.complete()
+    assert g.received == {'position': None, 'attitude': 't'}
+    assert g.timeouts == 0 and not g.lost                             # nothing was lost
+    g.begin(200, now_s=1.0)
+    assert g.offer('position', 200, 'u') == 'accepted'                # the intruder left
+    assert g.offer('attitude', 200, 't') == 'accepted' and g.complete()
+    assert g.refused('position', 200) is False                        # already answered
 
 
 def test_authority_holds_judgement_on_a_writer_not_yet_named():

@@ -72,6 +72,7 @@ class OrbitSimNode(Node):
         self.quiet = set(p['quiet_signals']) - {''}
         self.trace = StepTrace('orbit_sim_node')
         self.coast_log = ThrottledLog(self.get_logger(), 5.0)   # per coasted step
+        self.refused_log = ThrottledLog(self.get_logger(), 5.0)   # per step refused to an intruder
         self.stepping = (LockstepStepping(self.controllers, p) if p['mode'] == 'lockstep'
                          else RealtimeStepping(self.controllers, p, self.get_logger()))
         self.gate = self.stepping.gate
@@ -189,12 +190,10 @@ class OrbitSimNode(Node):
         self._refresh_readers()
         if self.watch.poll(now):  # every period_s: who is alive, who writes commands
             self.authority.refresh_all()
-            # Not waited for: a controller whose node is gone, or whose topic carries an
-            # intruder (its commands are refused anyway).
+            # Not waited for: a controller whose node is gone. One whose topic carries an
+            # intruder is: its refused answer paces the coasting (_on_command).
             self.gate.mark_absent(
-                gone=[c for c in self.controllers if self.source_of[c] in self.watch.lost],
-                refused=[c for c in self.controllers if self.authority.status[c] == REFUSED],
-                now_s=now)
+                gone=[c for c in self.controllers if self.source_of[c] in self.watch.lost], now_s=now)
         self._judge_deferred()
         if self.watch.lost and not self.warn_lost_logged:
             self.get_logger().warn(f'node lost: {sorted(node_path(*n) for n in self.watch.lost)}')
@@ -244,6 +243,12 @@ class OrbitSimNode(Node):
         if verdict == REFUSED:
             chk.reject('unauthorized')
             self.warn = f'rejected {name} command: unexpected publisher'
+            if self.stepping.refused(name, sample.stamp_ns):   # this step's answer: coast it now
+                if self.refused_log.ready():
+                    self.get_logger().warn(f'{name} command refused (unexpected publisher '
+                                           f'{self.authority.active_intruders()}): coasting')
+                if self.stepping.ready():
+                    self._advance()
             return
         stamp_ns, value, reason = chk.check(sample)
         if reason is not None:

@@ -14,6 +14,12 @@ respawn is expected (``respawn_wait_s`` > 0, set by ``orbit-gnc launch --respawn
 then simulated time holds for up to that long until the node is back, so a
 restarted controller takes over at the step it left, whatever the load on the
 machine, instead of finding the run coasted to its end.
+
+A controller whose command topic carries an intruder is waited for as usual: its
+answer is refused (``orbit_gnc.ros.authority``) and the step coasts as soon as a
+refused command answering it arrives (:meth:`LockstepGate.refused`). So the plant
+coasts at the controller's pace, and no backlog of states builds up in the
+controller's queue to be answered stale once the intruder has left.
 """
 from __future__ import annotations
 
@@ -49,12 +55,12 @@ class LockstepGate:
         self.timeouts = 0
         self.recoveries = 0
 
-    def mark_absent(self, gone, refused, now_s: float) -> None:
-        """Controllers whose node has left the graph (``gone``: a respawn may bring it back)
-        and those whose topic carries an intruder (``refused``: never waited for)."""
+    def mark_absent(self, gone, now_s: float) -> None:
+        """Controllers whose node has left the graph (``gone``: not waited for, unless a
+        respawn may bring it back)."""
         gone = set(gone)
         self.absent_since = {c: self.absent_since.get(c, now_s) for c in gone}
-        self.absent = gone | set(refused)
+        self.absent = gone
 
     def holding(self, now_s: float) -> bool:
         """True while a gone controller's respawn is still awaited (time stands still)."""
@@ -86,6 +92,15 @@ class LockstepGate:
             self.lost.discard(name)
             self.recoveries += 1
         return 'accepted'
+
+    def refused(self, name: str, stamp_ns: int) -> bool:
+        """A refused command (its topic carries an intruder) stamped ``stamp_ns`` arrived on
+        ``name``'s topic: if it answers this step, coast that actuator for the step now
+        (True), instead of waiting out the timeout or answering ahead of the controller."""
+        if self.pending_ns is None or stamp_ns != self.pending_ns or name in self.received:
+            return False
+        self.received[name] = None
+        return True
 
     def complete(self) -> bool:
         return self.pending_ns is not None and all(c in self.received for c in self.controllers)

@@ -34,6 +34,10 @@ class LockstepStepping:
         """'accepted', 'stale' or 'future'."""
         return self.gate.offer(name, stamp_ns, value)
 
+    def refused(self, name: str, stamp_ns: int) -> bool:
+        """A refused command answered this step: coast it now (``LockstepGate.refused``)."""
+        return self.gate.refused(name, stamp_ns)
+
     def ready(self) -> bool:
         return self.gate.complete()
 
@@ -66,6 +70,9 @@ class RealtimeStepping:
             return 'stale'
         self.latest[name] = (stamp_ns, value)
         return 'accepted'
+
+    def refused(self, name: str, stamp_ns: int) -> bool:
+        return False   # the timer steps; a refused command leaves the held one in place
 
     def ready(self) -> bool:
         return False   # the timer steps, not the commands
