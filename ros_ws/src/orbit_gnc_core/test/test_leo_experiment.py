@@ -93,3 +93,22 @@ def test_every_run_is_placed_on_the_time_fuel_frontier(results):
     assert res['runs']['lqr']['fuel_ratio'] is None        # ideal actuator: the bound does not apply
     report = (out / 'report.md').read_text()
     assert 'fuel_ratio' in report and 'per km^2' in report and (out / 'fig_frontier.png').exists()
+
+
+def test_every_run_is_placed_against_the_least_eq17_excursion(results):
+    """Issue 11's "violations minimal otherwise": each run's eq 17 excursion over the least one
+    any manoeuvre to rest can have (LP on the CW model, the control sample time)."""
+    res, out = results
+    least = res['bounds']['least_eq17_violation']
+    assert 400.0 < least['violation_m'] < 450.0 and least['dt_s'] == 60.0
+    for name, run in res['runs'].items():
+        ratio = run['eq17_violation_ratio']
+        if ratio is None:
+            assert run['eq17_violation_ratio_note'], name
+            continue
+        assert ratio == pytest.approx(run['eq17_violation_m'] / least['violation_m']), name
+        # the truth plant (J2, drag) is not the LP's model: allow it 1 % below the bound
+        assert ratio >= 0.99, name
+    assert 1.0 < res['runs']['mpc']['eq17_violation_ratio'] < 1.2         # the paper's MPC: 462 m
+    assert res['runs']['lqr']['eq17_violation_ratio'] is None              # ideal actuator
+    assert 'least eq 17 excursion' in (out / 'report.md').read_text()

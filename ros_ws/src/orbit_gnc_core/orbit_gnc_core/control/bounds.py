@@ -7,6 +7,9 @@
 - The time-fuel frontier: the minimum fuel for each manoeuvre time from the
   minimum time on. It is non-increasing in the time (a manoeuvre that ends
   early can wait at the origin, an equilibrium, for free).
+- The least violation: the smallest largest excursion outside output bounds
+  (eq 17) of any manoeuvre that ends at rest at the origin within a stated
+  horizon, where the bounds cannot hold (a min-max LP, one slack for all rows).
 All ignore disturbances; with ``radial_min_m`` (eq 17's no-altitude-loss
 bound dx >= radial_min_m, at every LP sample) they bound what a controller that
 keeps it can do, without it what any controller can do with these thrusters.
@@ -14,6 +17,7 @@ keeps it can do, without it what any controller can do with these thrusters.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from .cw_model import discretise_cw
@@ -103,3 +107,85 @@ def fuel_frontier(n_rad_s, mass_kg, x0, u_max_N, t_max_s, n_points=16, dt_s=10.0
     dv = [min_delta_v_m_s(n_rad_s, mass_kg, x0, u_max_N, t, dt_s, radial_min_m) for t in times]
     return {'min_time_s': t_min, 'time_s': times.tolist(), 'delta_v_m_s': dv, 'dt_s': dt_s,
             'radial_min_m': radial_min_m}
+
+
+# The least-fuel stage may let the excursion exceed the least one by this much (relative, and
+# in m), so that HiGHS's own tolerance on the first stage's optimum cannot make it infeasible.
+VIOLATION_SLACK = 1e-7
+# HiGHS's dual simplex (the faster one here) stops with status 4, "HiGHS Status 0: Not Set",
+# on some of these LPs (measured: dt 30 s over 5,400 s, with or without presolve depending on
+# the horizon); its interior point method (with crossover) then solves them.
+LP_METHODS = ('highs-ds', 'highs-ipm')
+LP_STATUS_OTHER = 4   # scipy linprog: "numerical difficulties encountered" (or another stop)
+
+
+def _violation_lp(model, u_max_N, n_steps, lower_m, upper_m):
+    """FuelLp's dynamics and terminal rest (equality rows), plus one excursion variable
+    e >= 0 [m] (last) with lower_i - e <= position_i(z_k) <= upper_i + e for every finite
+    bound, k = 1..N, written as rows A_ub x <= b_ub. Returns (lp, a_eq, a_ub, b_ub)."""
+    lp = FuelLp(model, u_max_N, n_steps, soft=False)
+    n_var = lp.n_var + 1
+    rows, cols, vals, b_ub = [], [], [], []
+    for k in range(lp.n):
+        for axis in range(3):
+            col = lp.off_z + 6 * k + axis
+            for bound, sign in ((lower_m[axis], -1.0), (upper_m[axis], 1.0)):
+                if bound is None or not np.isfinite(bound):
+                    continue
+                r = len(b_ub)      # sign z - e <= sign bound
+                rows += [r, r]
+                cols += [col, n_var - 1]
+                vals += [sign, -1.0]
+                b_ub.append(sign * bound * lp.scale[axis])
+    a_eq = sp.hstack((lp.A, sp.csr_matrix((lp.A.shape[0], 1))), format='csr')
+    a_ub = sp.csr_matrix((vals, (rows, cols)), shape=(len(b_ub), n_var))
+    return lp, a_eq, a_ub, np.array(b_ub)
+
+
+def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt_s=10.0) -> dict:
+    """The least largest excursion [m] outside the position bounds of any manoeuvre that brings
+    ``x0`` [m, m/s] to rest at the origin within ``horizon_s`` [s], thrust within ``u_max_N``
+    [N] per axis, ZOH at ``dt_s`` [s], positions checked at its samples; then, among the plans
+    that achieve it, the least delta-v [m/s]. ``lower_m``, ``upper_m``: (3,) bounds [m], None
+    entries unbounded. Zero when some plan keeps every bound. Solved by HiGHS (scipy
+    ``linprog``), dual simplex first (see ``LP_METHODS``).
+
+    Returns {'violation_m', 'delta_v_m_s', 'thrust_N' ((N, 3) that plan), 'horizon_s', 'dt_s'}.
+    Raises RuntimeError when no plan reaches rest within the horizon.
+
+    Examples
+    --------
+    >>> r = min_violation(1.1e-3, 100.0, [1000.0, 1000.0, 1000.0, 0, 0, 0], [0.2] * 3, 3600.0,
+    ...                   [0.0, 0.0, 0.0], [5000.0] * 3, dt_s=60.0)
+    >>> bool(400.0 < r['violation_m'] < 500.0)     # dy >= 0 cannot hold at 0.2 N
+    True
+    """
+    model = discretise_cw(n_rad_s, dt_s, mass_kg)
+    n_steps = int(round(horizon_s / dt_s))
+    lp, a_eq, a_ub, b_ub = _violation_lp(model, np.asarray(u_max_N, dtype=float), n_steps,
+                                         list(lower_m), list(upper_m))
+    b_eq = lp.dynamics_rhs(np.asarray(x0, dtype=float))
+    bounds = np.column_stack((np.append(lp.lb, 0.0), np.append(lp.ub, np.inf)))
+    cost = np.zeros(lp.n_var + 1)
+    cost[-1] = 1.0
+
+    def solve():
+        for method in LP_METHODS:
+            res = linprog(cost, A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=b_eq, bounds=bounds, method=method)
+            if res.status != LP_STATUS_OTHER:
+                return res
+        return res
+
+    first = solve()
+    if first.status != 0:
+        raise RuntimeError(f'least-violation LP: no rest at the origin within {horizon_s} s ({first.message})')
+    e_min = first.x[-1]
+    bounds[-1, 1] = e_min * (1.0 + VIOLATION_SLACK) + VIOLATION_SLACK * lp.scale[0]
+    cost[:] = 0.0
+    cost[:lp.n_var] = lp.cost
+    second = solve()
+    if second.status != 0:
+        raise RuntimeError(f'least-violation LP, least-fuel stage: {second.message}')
+    x = second.x[:lp.n_var]
+    return {'violation_m': float(e_min / lp.scale[0]), 'delta_v_m_s': lp.delta_v_m_s(x),
+            'thrust_N': lp.thrust_N(x), 'horizon_s': n_steps * dt_s, 'dt_s': float(dt_s)}

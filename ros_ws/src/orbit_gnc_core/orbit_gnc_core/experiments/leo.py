@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.bounds import fuel_frontier, min_delta_v_m_s, min_time_s
+from ..control.bounds import fuel_frontier, min_delta_v_m_s, min_time_s, min_violation
 from ..control.cw_model import mean_motion
 from ..control.factory import make_position_controller, reference_radius_m
 from ..constants import earth_constants
@@ -147,6 +147,8 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
     bounds = physical_bounds(sc, runs)
     bounds['frontier'] = time_fuel_frontier(sc, frontier_points)
     place_on_frontier(sc, plan, runs)
+    bounds['least_eq17_violation'] = least_eq17_violation(sc)
+    place_on_violation_bound(plan, runs, bounds['least_eq17_violation'])
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
             'runs': runs, 'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS}, progress),
@@ -248,6 +250,44 @@ def time_fuel_frontier(sc: dict, n_points: int = FRONTIER_POINTS) -> dict:
             'max_time_s': t_max, 'orbits': FRONTIER_ORBITS,
             'method': 'CW model, ZOH at 10 s, min sum |u| dt / m to rest at the origin at exactly that time '
                       '(LP, HiGHS); radial_dx_ge_0 adds dx >= 0 at every 10 s sample'}
+
+
+def least_eq17_violation(sc: dict) -> dict:
+    """The least largest eq 17 excursion [m] of any manoeuvre from the scenario's start to rest
+    at the origin within FRONTIER_ORBITS orbits, at the controller's sample time and thrust
+    limits (``bounds.min_violation``; the LP ignores drag and J2), with the least delta-v of
+    the plans that achieve it."""
+    n, mass, x0, u_max = _manoeuvre(sc)
+    dt = sc['simulation']['control_dt_s']
+    mpc = sc['controller']['mpc']
+    horizon = math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n / dt) * dt
+    r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
+    return {'violation_m': r['violation_m'], 'delta_v_m_s': r['delta_v_m_s'], 'horizon_s': r['horizon_s'],
+            'dt_s': r['dt_s'], 'orbits': FRONTIER_ORBITS, 'lower_m': mpc['output_min_m'],
+            'upper_m': mpc['output_max_m'],
+            'method': 'CW model, ZOH at the control sample time, positions at its samples; min over plans that '
+                      'end at rest at the origin of the largest excursion outside eq 17 (one slack, LP, HiGHS), '
+                      'then the least delta-v among them'}
+
+
+def place_on_violation_bound(plan: dict, runs: dict, bound: dict) -> None:
+    """Add each run's ``eq17_violation_ratio`` = its ``eq17_violation_m`` over the least one
+    (in place), for runs the bound applies to: the same sample time and thrust limits, settled
+    within the bound's horizon. Otherwise None, with ``eq17_violation_ratio_note``."""
+    u_max = plan['mpc'][0]['thrusters']['max_force_N']
+    for name, run in runs.items():
+        case = plan[name][0]
+        run['eq17_violation_ratio'] = None
+        if run['control_dt_s'] != bound['dt_s']:
+            run['eq17_violation_ratio_note'] = 'another sample time than the bound'
+        elif list(case['thrusters']['max_force_N']) != list(u_max):
+            run['eq17_violation_ratio_note'] = 'ideal actuator: thrust beyond the limits the bound assumes'
+        elif run['settle_time_s'] is None or run['settle_time_s'] > bound['horizon_s']:
+            run['eq17_violation_ratio_note'] = 'did not settle within the bound\'s horizon'
+        elif bound['violation_m'] > 0.0:
+            run['eq17_violation_ratio'] = run['eq17_violation_m'] / bound['violation_m']
+        else:
+            run['eq17_violation_ratio_note'] = 'some plan keeps every bound (least excursion 0)'
 
 
 def lp_time_s(settle_s: float) -> float:

@@ -339,13 +339,13 @@ def _constraint_rows(results):
         status = r.get('command_status_counts')
         rows.append([f'`{name}`', number(r['peak_force_N']), number(r['thrust_violation_N']),
                      length(r['min_radial_m']), length(r.get('eq17_violation_m')),
-                     '-' if own is None else length(own), _statuses(status),
+                     _ratio(r.get('eq17_violation_ratio')), '-' if own is None else length(own), _statuses(status),
                      number(r.get('solve_ms_median')), number(r.get('solve_ms_p99'))])
     return rows
 
 
 CONSTRAINT_HEADERS = ['run', 'peak force [N]', 'thrust excess [N]', 'lowest dx', 'eq 17 excursion',
-                      'own-bound excursion', 'steps by command status', 'solve median [ms]', 'solve p99 [ms]']
+                      'excursion / least', 'own-bound excursion', 'steps by command status', 'solve median [ms]', 'solve p99 [ms]']
 
 
 def _constraint_legend(results):
@@ -357,6 +357,10 @@ def _constraint_legend(results):
         'lowest dx': 'the lowest radial position error; eq 17\'s dx >= 0 is no altitude loss (`min_radial_m`)',
         'eq 17 excursion': "the largest distance of any position outside the paper's eq 17 box "
                            f"({_bounds_text(p['mpc']['output_min_m'], p['mpc']['output_max_m'])}; `eq17_violation_m`)",
+        'excursion / least': 'the eq 17 excursion over the least one any manoeuvre to rest within '
+                             f"{number(results['bounds']['least_eq17_violation']['orbits'])} orbits can have "
+                             "(physical bounds); - where it does not apply: another sample time, an ideal "
+                             "actuator, or not settled within that time (`eq17_violation_ratio`)",
         'own-bound excursion': "the same for the bounds the run's own MPC was given, MPC runs only "
                                '(`output_bound_violation_m`)',
         'steps by command status': 'control steps by how the command was made: solved (the QP or LP solved), soft '
@@ -419,8 +423,17 @@ def _bounds_section(doc, results):
         ['minimum delta-v at the minimum time', speed(b['min_delta_v_at_min_time_m_s']), 'L1 LP at the minimum time'],
         ['1-D double integrator, 1 km at the thrust limit', _time(b['double_integrator_min_time_1km_s']),
          '2 sqrt(d / a), a = F / m: the bound without orbital dynamics'],
-    ], legend={'value': 'the bound', 'how': 'CW model, 10 s ZOH, thrust limits only, LP solved with HiGHS'},
+        _least_violation_row(b['least_eq17_violation']),
+    ], legend={'value': 'the bound', 'how': 'CW model, thrust limits only, LP solved with HiGHS; ZOH at 10 s '
+                                            'unless stated'},
         align='lrl')
+
+
+def _least_violation_row(v):
+    return ['least eq 17 excursion of any manoeuvre to rest', length(v['violation_m']),
+            f"min-max LP over {_time(v['horizon_s'])} ({number(v['orbits'])} orbits), ZOH and positions at the "
+            f"control sample time ({_time(v['dt_s'])}), box {_bounds_text(v['lower_m'], v['upper_m'])}; the "
+            f"least delta-v of a plan that achieves it: {speed(v['delta_v_m_s'])}"]
 
 
 def _runs_section(doc, results):
@@ -433,7 +446,7 @@ def _runs_section(doc, results):
     doc.add('### Settling and fuel', '')
     doc.table(FUEL_HEADERS, _fuel_rows(results), FUEL_LEGEND, align='lrrrrrrl')
     doc.add('### Constraints and solver', '')
-    doc.table(CONSTRAINT_HEADERS, _constraint_rows(results), _constraint_legend(results), align='lrrrrrlrr')
+    doc.table(CONSTRAINT_HEADERS, _constraint_rows(results), _constraint_legend(results), align='lrrrrrrlrr')
 
 
 def _sweep_description(name, run):
@@ -545,6 +558,14 @@ def _robustness_section(doc, results):
     doc.add('Eq 17 violation over time, nominal runs: the largest distance outside the box in each 600 s window.', '')
     doc.table(['window end'] + [f'`{n}`' for n in names], rows,
               legend={'window end': 'the end of the 600 s window (the last row: the largest after it)'})
+    least = results['bounds'].get('least_eq17_violation')
+    if least is not None and least['violation_m'] > 0.0:
+        runs = results['runs']
+        got = '; '.join(f"`{n}` {length(runs[n]['eq17_violation_m'])} ({_ratio(runs[n].get('eq17_violation_ratio'))} x)"
+                        for n in names if n in runs)
+        doc.add(f"No manoeuvre from this start to rest within {number(least['orbits'])} orbits stays closer to the box "
+                f"than {length(least['violation_m'])} (LP, physical bounds; its least delta-v "
+                f"{speed(least['delta_v_m_s'])}). The nominal runs: {got}.", '')
 
 
 def _lqr_section(doc, results):
