@@ -150,7 +150,8 @@ def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt
     entries unbounded. Zero when some plan keeps every bound. Solved by HiGHS (scipy
     ``linprog``), dual simplex first (see ``LP_METHODS``).
 
-    Returns {'violation_m', 'delta_v_m_s', 'thrust_N' ((N, 3) that plan), 'horizon_s', 'dt_s'}.
+    Returns {'violation_m', 'delta_v_m_s', 'thrust_N' ((N, 3) that plan), 'position_m' ((N, 3)
+    its positions at t = dt .. N dt), 'horizon_s', 'dt_s'}.
     Raises RuntimeError when no plan reaches rest within the horizon.
 
     Examples
@@ -188,4 +189,5 @@ def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt
         raise RuntimeError(f'least-violation LP, least-fuel stage: {second.message}')
     x = second.x[:lp.n_var]
     return {'violation_m': float(e_min / lp.scale[0]), 'delta_v_m_s': lp.delta_v_m_s(x),
-            'thrust_N': lp.thrust_N(x), 'horizon_s': n_steps * dt_s, 'dt_s': float(dt_s)}
+            'thrust_N': lp.thrust_N(x), 'position_m': lp.states(x)[:, :3], 'horizon_s': n_steps * dt_s,
+            'dt_s': float(dt_s)}

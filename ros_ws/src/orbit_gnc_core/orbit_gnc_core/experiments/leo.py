@@ -6,7 +6,8 @@ diagnostic variants (forward-Euler prediction, dx >= 0 bound only, Keplerian
 reference, LQR at 10 s and 1 s and with Q read per km^2, sample-time sweep at
 Np = 10); computes the LP bounds and the LP time-fuel frontier (with and without
 the dx >= 0 bound) and places every run on it (``lp_fuel_bound_m_s``,
-``fuel_ratio``); runs the paper's and the stable MPC through the disturbance
+``fuel_ratio``), and the least eq 17 excursion of any manoeuvre to rest
+(``eq17_violation_ratio``); runs the paper's and the stable MPC through the disturbance
 cases of ``leo_robustness`` (``robustness``); writes ``results.json``, PNG
 figures and ``report.md`` into ``--out``.
 """
@@ -63,10 +64,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     parser.epilog = ("Runs, in process: uncontrolled drift, the paper's MPC and LQR (ideal and saturated), "
                      'the horizon sweep, the stable MPC (terminal LQR, exact L1 penalty) at the same horizons, '
-                     'the fuel-optimal MPC, diagnostic variants and the sample-time sweep; the LP bounds and the '
-                     "time-fuel frontier; the paper's and the stable MPC through 12 disturbance cases (lost and "
-                     'reversed first commands, drag error, thrust misalignment). Writes results.json (each run '
-                     'with its LP fuel bound and fuel_ratio; robustness), report.md and PNG figures into --out.')
+                     'the fuel-optimal MPC, diagnostic variants and the sample-time sweep; the LP bounds, the '
+                     'time-fuel frontier and the least eq 17 excursion any manoeuvre to rest can have; the '
+                     "paper's and the stable MPC through 12 disturbance cases (lost and reversed first commands, "
+                     'drag error, thrust misalignment). Writes results.json (each run with its LP fuel bound and '
+                     'fuel_ratio, its eq 17 excursion over the least one; robustness), report.md and PNG figures '
+                     'into --out.')
 
 
 def main(args) -> int:
@@ -256,13 +259,17 @@ def least_eq17_violation(sc: dict) -> dict:
     """The least largest eq 17 excursion [m] of any manoeuvre from the scenario's start to rest
     at the origin within FRONTIER_ORBITS orbits, at the controller's sample time and thrust
     limits (``bounds.min_violation``; the LP ignores drag and J2), with the least delta-v of
-    the plans that achieve it."""
+    the plans that achieve it, and that plan's excursion per sample (``plan_t_s``,
+    ``plan_excursion_m``: 0 inside the box)."""
     n, mass, x0, u_max = _manoeuvre(sc)
     dt = sc['simulation']['control_dt_s']
     mpc = sc['controller']['mpc']
     horizon = math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n / dt) * dt
     r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
+    plan_x = np.vstack((x0[None, :3], r['position_m']))
     return {'violation_m': r['violation_m'], 'delta_v_m_s': r['delta_v_m_s'], 'horizon_s': r['horizon_s'],
+            'plan_t_s': (dt * np.arange(len(plan_x))).tolist(),
+            'plan_excursion_m': leo_robustness.bound_violation_m(plan_x, mpc).tolist(),
             'dt_s': r['dt_s'], 'orbits': FRONTIER_ORBITS, 'lower_m': mpc['output_min_m'],
             'upper_m': mpc['output_max_m'],
             'method': 'CW model, ZOH at the control sample time, positions at its samples; min over plans that '

@@ -38,6 +38,7 @@ MAIN_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel'
 DELTA_V_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel', 'lqr', 'lqr_q_per_km2',
                 'lqr_saturated')
 QP_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel')
+EXCURSION_RUNS = ('mpc', 'mpc_stable', 'mpc_stable_np20_nc8', 'mpc_fuel', 'mpc_fuel_eq17_all')
 STATUS_COLOURS = {'solved': 'tab:green', 'soft': 'tab:orange', 'other': 'tab:red'}
 STATUS_LABELS = {'solved': 'step status: QP (LP) solved',
                  'soft': 'step status: QP infeasible, soft-constraint fallback',
@@ -721,6 +722,40 @@ def _frontier_figure(path, results):
     return _save(fig, path, text)
 
 
+def _excursion_figure(path, names, trajectories, results, sc, window_s):
+    """The largest distance outside eq 17's box per sample, each run against the LP plan with
+    the least excursion any manoeuvre to rest can have (``bounds.least_eq17_violation``)."""
+    from .leo_robustness import bound_violation_m
+    least = results['bounds']['least_eq17_violation']
+    st, unit = time_axis(window_s)
+    fig, ax = _fig(1, 1, figsize=(10, 5))
+    for k, n in enumerate(names):
+        tr = trajectories[n]
+        ax.plot(np.asarray(tr.t_s) / st, bound_violation_m(tr.x_hill, sc['controller']['mpc']),
+                color=f'C{k}', lw=1.5, label=n)
+    ax.plot(np.asarray(least['plan_t_s']) / st, least['plan_excursion_m'], '--', color='k', lw=1.8,
+            label='an LP plan with the least largest excursion (the least fuel of those)')
+    ax.axhline(least['violation_m'], **LIMIT_STYLE, label=f"least possible: {distance(least['violation_m'])}")
+    ax.set_xlim(0.0, window_s / st)
+    ax.set_xlabel(f'time [{unit}]')
+    ax.set_ylabel("distance outside eq 17's box [m]")
+    ax.grid(True, alpha=0.25)
+    ax.set_title('Eq 17 excursion: each run against the least any manoeuvre to rest can have')
+    _legend_below(fig, [ax], ncol=3)
+    runs = results['runs']
+
+    def peak(n):
+        ratio = runs[n].get('eq17_violation_ratio')
+        return f"`{n}` {distance(runs[n]['eq17_violation_m'])}" + (f' ({number(ratio)} x)' if ratio else '')
+    return _save(fig, path, f"The largest distance of any position outside eq 17's box at each control step, in "
+                            f"the first {duration(window_s)}. Black, dashed: the LP plan whose largest excursion is "
+                            f"the least any manoeuvre from this start to rest within {number(least['orbits'])} orbits "
+                            f"can have ({distance(least['violation_m'])}, CW model at the control sample time), the "
+                            f"one of least fuel ({speed(least['delta_v_m_s'])}): it need not come back into the box "
+                            f"early, only never further out. Largest excursion of each run: "
+                            + ', '.join(peak(n) for n in names) + '.')
+
+
 # -- all --------------------------------------------------------------------------------------
 def draw_all(out: Path, traj: dict, results: dict, sc: dict) -> dict:
     """Draw every figure whose runs exist; return {figure id: {'file': name, 'caption': text}}."""
@@ -785,6 +820,9 @@ def draw_all(out: Path, traj: dict, results: dict, sc: dict) -> dict:
     qp = [n for n in QP_RUNS if have(n)]
     if qp:
         figs['qp_solver'] = _qp_figure(out / 'fig_qp_solver.png', qp, traj, results, window)
+    excursion = [n for n in EXCURSION_RUNS if have(n)]
+    if excursion and 'least_eq17_violation' in results['bounds']:
+        figs['excursion'] = _excursion_figure(out / 'fig_eq17_excursion.png', excursion, traj, results, sc, window)
     sweep = [k for k in runs if k in traj and k.startswith('mpc_dt')]
     if sweep:
         figs['dt_sweep'] = _norm_figure(
