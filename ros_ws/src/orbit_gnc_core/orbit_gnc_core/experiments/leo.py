@@ -151,7 +151,7 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
     bounds['frontier'] = time_fuel_frontier(sc, frontier_points)
     place_on_frontier(sc, plan, runs)
     bounds['least_eq17_violation'] = least_eq17_violation(sc)
-    place_on_violation_bound(plan, runs, bounds['least_eq17_violation'])
+    place_on_violation_bound(sc, plan, runs, bounds['least_eq17_violation'])
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
             'runs': runs, 'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS}, progress),
@@ -277,11 +277,11 @@ def least_eq17_violation(sc: dict) -> dict:
                       'then the least delta-v among them'}
 
 
-def place_on_violation_bound(plan: dict, runs: dict, bound: dict) -> None:
+def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> None:
     """Add each run's ``eq17_violation_ratio`` = its ``eq17_violation_m`` over the least one
     (in place), for runs the bound applies to: the same sample time and thrust limits, settled
     within the bound's horizon. Otherwise None, with ``eq17_violation_ratio_note``."""
-    u_max = plan['mpc'][0]['thrusters']['max_force_N']
+    u_max = sc['thrusters']['max_force_N']    # the limits the bound assumes (least_eq17_violation)
     for name, run in runs.items():
         case = plan[name][0]
         run['eq17_violation_ratio'] = None
