@@ -17,11 +17,13 @@ keeps it can do, without it what any controller can do with these thrusters.
 from __future__ import annotations
 
 import numpy as np
+import highspy
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from .cw_model import discretise_cw
 from .fuel_lp import FuelLp
+from .hot_lp import highs_model, quiet_highs
 
 
 def _terminal_map(model, n_steps):
@@ -112,17 +114,13 @@ def fuel_frontier(n_rad_s, mass_kg, x0, u_max_N, t_max_s, n_points=16, dt_s=10.0
 # The least-fuel stage may let the excursion exceed the least one by this much (relative, and
 # in m), so that HiGHS's own tolerance on the first stage's optimum cannot make it infeasible.
 VIOLATION_SLACK = 1e-7
-# HiGHS's dual simplex (the faster one here) stops with status 4, "HiGHS Status 0: Not Set",
-# on some of these LPs (measured: dt 30 s over 5,400 s, with or without presolve depending on
-# the horizon); its interior point method (with crossover) then solves them.
-LP_METHODS = ('highs-ds', 'highs-ipm')
-LP_STATUS_OTHER = 4   # scipy linprog: "numerical difficulties encountered" (or another stop)
 
 
 def _violation_lp(model, u_max_N, n_steps, lower_m, upper_m):
-    """FuelLp's dynamics and terminal rest (equality rows), plus one excursion variable
-    e >= 0 [m] (last) with lower_i - e <= position_i(z_k) <= upper_i + e for every finite
-    bound, k = 1..N, written as rows A_ub x <= b_ub. Returns (lp, a_eq, a_ub, b_ub)."""
+    """FuelLp's dynamics and terminal rest, plus one excursion variable e >= 0 [m] (last) with
+    lower_i - e <= position_i(z_k) <= upper_i + e for every finite bound, k = 1..N.
+    Returns (lp, a, row_lo_fixed, row_hi_fixed): the rows after FuelLp's dynamics rows (whose
+    right-hand side depends on x0, ``lp.dynamics_rhs``) are the bound rows."""
     lp = FuelLp(model, u_max_N, n_steps, soft=False)
     n_var = lp.n_var + 1
     rows, cols, vals, b_ub = [], [], [], []
@@ -137,9 +135,32 @@ def _violation_lp(model, u_max_N, n_steps, lower_m, upper_m):
                 cols += [col, n_var - 1]
                 vals += [sign, -1.0]
                 b_ub.append(sign * bound * lp.scale[axis])
-    a_eq = sp.hstack((lp.A, sp.csr_matrix((lp.A.shape[0], 1))), format='csr')
-    a_ub = sp.csr_matrix((vals, (rows, cols)), shape=(len(b_ub), n_var))
-    return lp, a_eq, a_ub, np.array(b_ub)
+    a_dyn = sp.hstack((lp.A, sp.csr_matrix((lp.A.shape[0], 1))), format='csr')
+    a_box = sp.csr_matrix((vals, (rows, cols)), shape=(len(b_ub), n_var))
+    return lp, sp.vstack((a_dyn, a_box), format='csc'), np.full(len(b_ub), -np.inf), np.array(b_ub)
+
+
+# How HiGHS is run on a least-violation LP, in turn until one ends optimal: from where the model
+# stands (a hot start in the second stage), then from scratch with the simplex, then with the
+# interior point method. On these degenerate LPs a hot start sometimes ends 'Unknown' (measured:
+# dt 30 s over 3 orbits) and the simplex from scratch sometimes too; each result is HiGHS's own
+# 'Optimal', so the order changes the time, not the answer.
+HIGHS_ATTEMPTS = (None, 'simplex', 'ipm')
+
+
+def _run(h, what: str) -> np.ndarray:
+    for solver in HIGHS_ATTEMPTS:
+        if solver is not None:
+            h.clearSolver()
+            h.setOptionValue('solver', solver)
+        h.run()
+        status = h.getModelStatus()
+        if status == highspy.HighsModelStatus.kOptimal:
+            h.setOptionValue('solver', 'choose')
+            return np.asarray(h.getSolution().col_value)
+        if status == highspy.HighsModelStatus.kInfeasible:
+            break
+    raise RuntimeError(f'least-violation LP, {what}: HiGHS says {h.modelStatusToString(status)}')
 
 
 def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt_s=10.0) -> dict:
@@ -147,47 +168,46 @@ def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt
     ``x0`` [m, m/s] to rest at the origin within ``horizon_s`` [s], thrust within ``u_max_N``
     [N] per axis, ZOH at ``dt_s`` [s], positions checked at its samples; then, among the plans
     that achieve it, the least delta-v [m/s]. ``lower_m``, ``upper_m``: (3,) bounds [m], None
-    entries unbounded. Zero when some plan keeps every bound. Solved by HiGHS (scipy
-    ``linprog``), dual simplex first (see ``LP_METHODS``).
+    entries unbounded. Zero when some plan keeps every bound.
+
+    HiGHS through highspy (one model, the second stage a hot start from the first; see
+    ``HIGHS_ATTEMPTS``). scipy's ``linprog``/``milp`` wrappers of HiGHS stopped with status
+    "Not Set" on some of these LPs (dt 10 s over 3 orbits, dt 30 s over 5,400 s).
 
     Returns {'violation_m', 'delta_v_m_s', 'thrust_N' ((N, 3) that plan), 'position_m' ((N, 3)
     its positions at t = dt .. N dt), 'horizon_s', 'dt_s'}.
-    Raises RuntimeError when no plan reaches rest within the horizon.
+    Raises RuntimeError when no plan reaches rest within the horizon (or HiGHS fails).
 
     Examples
     --------
-    >>> r = min_violation(1.1e-3, 100.0, [1000.0, 1000.0, 1000.0, 0, 0, 0], [0.2] * 3, 3600.0,
+    The paper's start at 500 km (n = 1.1068e-3 rad/s), 0.2 N on 100 kg, one hour:
+
+    >>> r = min_violation(1.1068e-3, 100.0, [1000.0, 1000.0, 1000.0, 0, 0, 0], [0.2] * 3, 3600.0,
     ...                   [0.0, 0.0, 0.0], [5000.0] * 3, dt_s=60.0)
-    >>> bool(400.0 < r['violation_m'] < 500.0)     # dy >= 0 cannot hold at 0.2 N
-    True
+    >>> round(r['violation_m'])     # dy >= 0 cannot hold at 0.2 N
+    441
     """
     model = discretise_cw(n_rad_s, dt_s, mass_kg)
     n_steps = int(round(horizon_s / dt_s))
-    lp, a_eq, a_ub, b_ub = _violation_lp(model, np.asarray(u_max_N, dtype=float), n_steps,
-                                         list(lower_m), list(upper_m))
-    b_eq = lp.dynamics_rhs(np.asarray(x0, dtype=float))
-    bounds = np.column_stack((np.append(lp.lb, 0.0), np.append(lp.ub, np.inf)))
+    lp, a, box_lo, box_hi = _violation_lp(model, np.asarray(u_max_N, dtype=float), n_steps,
+                                          list(lower_m), list(upper_m))
+    rhs = lp.dynamics_rhs(np.asarray(x0, dtype=float))
+    e_col = lp.n_var
     cost = np.zeros(lp.n_var + 1)
-    cost[-1] = 1.0
-
-    def solve():
-        for method in LP_METHODS:
-            res = linprog(cost, A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=b_eq, bounds=bounds, method=method)
-            if res.status != LP_STATUS_OTHER:
-                return res
-        return res
-
-    first = solve()
-    if first.status != 0:
-        raise RuntimeError(f'least-violation LP: no rest at the origin within {horizon_s} s ({first.message})')
-    e_min = first.x[-1]
-    bounds[-1, 1] = e_min * (1.0 + VIOLATION_SLACK) + VIOLATION_SLACK * lp.scale[0]
-    cost[:] = 0.0
-    cost[:lp.n_var] = lp.cost
-    second = solve()
-    if second.status != 0:
-        raise RuntimeError(f'least-violation LP, least-fuel stage: {second.message}')
-    x = second.x[:lp.n_var]
+    cost[e_col] = 1.0
+    h = quiet_highs()
+    h.passModel(highs_model(cost, a, np.append(lp.lb, 0.0), np.append(lp.ub, np.inf),
+                            np.concatenate((rhs, box_lo)), np.concatenate((rhs, box_hi))))
+    try:
+        e_min = _run(h, 'least excursion')[e_col]
+    except RuntimeError:
+        if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
+            raise RuntimeError(f'least-violation LP: no rest at the origin within {horizon_s} s') from None
+        raise
+    h.changeColBounds(e_col, 0.0, e_min * (1.0 + VIOLATION_SLACK) + VIOLATION_SLACK * lp.scale[0])
+    cols = np.arange(lp.n_var + 1, dtype=np.int32)
+    h.changeColsCost(cols.size, cols, np.append(lp.cost, 0.0))
+    x = _run(h, 'least fuel at that excursion')[:lp.n_var]
     return {'violation_m': float(e_min / lp.scale[0]), 'delta_v_m_s': lp.delta_v_m_s(x),
             'thrust_N': lp.thrust_N(x), 'position_m': lp.states(x)[:, :3], 'horizon_s': n_steps * dt_s,
             'dt_s': float(dt_s)}

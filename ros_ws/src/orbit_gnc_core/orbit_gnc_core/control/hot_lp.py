@@ -86,19 +86,25 @@ class HotResult:
 _STATUS = {highspy.HighsModelStatus.kOptimal: 0, highspy.HighsModelStatus.kInfeasible: 2}
 
 
-def highs_lp(lp, row_lo, row_hi, feasibility: bool = False) -> highspy.HighsLp:
-    """``lp`` (a :class:`~.fuel_lp.FuelLp`) as a HiGHS model with rows ``row_lo <= A x <= row_hi``;
-    ``feasibility``: zero cost."""
-    a = lp.A.tocsc()
+def highs_model(cost, a, col_lo, col_hi, row_lo, row_hi) -> highspy.HighsLp:
+    """The LP min cost' x, col_lo <= x <= col_hi, row_lo <= a x <= row_hi (``a`` sparse; inf
+    entries: unbounded) as a HiGHS model."""
+    a = a.tocsc()
     inf = highspy.kHighsInf
     model = highspy.HighsLp()
-    model.num_col_, model.num_row_ = lp.n_var, a.shape[0]
-    model.col_cost_ = np.zeros(lp.n_var) if feasibility else lp.cost
-    model.col_lower_, model.col_upper_ = np.maximum(lp.lb, -inf), np.minimum(lp.ub, inf)
+    model.num_col_, model.num_row_ = a.shape[1], a.shape[0]
+    model.col_cost_ = np.asarray(cost, dtype=float)
+    model.col_lower_, model.col_upper_ = np.maximum(col_lo, -inf), np.minimum(col_hi, inf)
     model.row_lower_, model.row_upper_ = np.maximum(row_lo, -inf), np.minimum(row_hi, inf)
     model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     model.a_matrix_.start_, model.a_matrix_.index_, model.a_matrix_.value_ = a.indptr, a.indices, a.data
     return model
+
+
+def highs_lp(lp, row_lo, row_hi, feasibility: bool = False) -> highspy.HighsLp:
+    """``lp`` (a :class:`~.fuel_lp.FuelLp`) as a HiGHS model with rows ``row_lo <= A x <= row_hi``;
+    ``feasibility``: zero cost."""
+    return highs_model(np.zeros(lp.n_var) if feasibility else lp.cost, lp.A, lp.lb, lp.ub, row_lo, row_hi)
 
 
 class HotLp:

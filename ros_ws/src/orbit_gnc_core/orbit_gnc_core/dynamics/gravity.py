@@ -27,7 +27,7 @@ def j2_accel(r_eci_m: np.ndarray, mu_m3_s2: float, r_eq_m: float, j2: float) -> 
     >>> import numpy as np
     >>> a = j2_accel(np.array([6378137.0, 0, 0]), 3.986004418e14, 6378137.0, 1.08263e-3)
     >>> round(float(a[0]), 6)
-    -0.015877
+    -0.015912
     """
     r = np.asarray(r_eci_m, dtype=float)
     r_norm = np.linalg.norm(r, axis=-1, keepdims=True)
