@@ -163,3 +163,15 @@ def test_the_stable_mpc_is_on_the_frontier_and_through_every_disturbance_case(re
     assert nominal['settle_time_s'] == run['settle_time_s']
     assert nominal['delta_v_m_s'] == pytest.approx(run['delta_v_m_s'], rel=1e-9)
     assert set(rob['violation_over_time']) == {'mpc', 'mpc_stable'}
+
+
+def test_a_position_figure_of_diverged_runs_only_is_drawn(report, tmp_path):
+    # `experiment leo --dt 10` crashed drawing fig 4: the paper's MPC diverges there, and the
+    # figure's first column (the bounded runs) was drawn from an empty list.
+    res = report['results']
+    traj = res['_traj']
+    assert leo_figures._diverged(res['runs']['mpc_dt10'], traj['mpc_dt10'])
+    fig = leo_figures._position_figure(tmp_path / 'div.png', 'diverged only', ['mpc_dt10'], traj, res,
+                                       report['sc'], 3600.0, 'The paper\'s MPC at 10 s.')
+    assert (tmp_path / 'div.png').stat().st_size > 0
+    assert fig['file'] == 'div.png' and fig['caption'].startswith("The paper's MPC at 10 s.")

@@ -437,8 +437,9 @@ def _position_figure(path, title, names, trajectories, results, sc, window_s, ca
     t_end = max(_t_end(trajectories[n]) for n in names)
     zoom_from = 0.75 * min(settles) if settles else None
     zoom_to = min(t_end, max(window_s, 1.25 * max(settles))) if settles else None
-    columns = ['window'] + (['zoom'] if zoom_from is not None and zoom_from < zoom_to else []) + \
-        (['diverged'] if diverged else [])
+    # (a run set that all diverges, e.g. the paper's MPC at dt 10 s, has only the last column)
+    columns = (['window'] if bounded else []) + \
+        (['zoom'] if zoom_from is not None and zoom_from < zoom_to else []) + (['diverged'] if diverged else [])
     width = {1: 8, 2: 12, 3: 15}[len(columns)]
     fig, axes = _fig(3, len(columns), figsize=(width, 8), sharex='col', squeeze=False)
     lo, hi = _bounds(sc, 'output_min_m'), _bounds(sc, 'output_max_m')
