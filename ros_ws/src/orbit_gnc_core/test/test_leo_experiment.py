@@ -112,3 +112,15 @@ def test_every_run_is_placed_against_the_least_eq17_excursion(results):
     assert 1.0 < res['runs']['mpc']['eq17_violation_ratio'] < 1.2         # the paper's MPC: 462 m
     assert res['runs']['lqr']['eq17_violation_ratio'] is None              # ideal actuator
     assert 'least eq 17 excursion' in (out / 'report.md').read_text()
+
+
+def test_a_variant_the_base_scenario_cannot_make_is_left_out_and_named():
+    # `experiment leo --scenario leo_mpc_stable` stopped with a traceback: its forward-Euler
+    # variant has no terminal LQR. That run is now left out, with why; every other one is made.
+    from orbit_gnc_core.experiments.leo import build_controllers, run_plan
+    plan = run_plan(load_scenario('leo_mpc_stable'), sweep=False)
+    controllers, skipped = build_controllers(plan)
+    assert list(skipped) == ['mpc_euler'] and 'terminal_region_m' in skipped['mpc_euler']
+    assert set(controllers) == set(plan) - {'mpc_euler'}
+    plan = run_plan(load_scenario('leo_mpc'), sweep=False)
+    assert build_controllers(plan)[1] == {}

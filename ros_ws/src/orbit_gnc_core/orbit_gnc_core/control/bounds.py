@@ -53,13 +53,20 @@ def _feasible(model, x0, n_steps, u_max_N, radial_min_m):
     return lp.solve(x0, feasibility=True).status == 0
 
 
+IPM_MIN_STEPS = 400   # longer dx-bounded fuel LPs go to HiGHS's interior point method first (faster)
+
+
 def _min_fuel(model, x0, n_steps, u_max_N, radial_min_m):
     """Minimum delta-v [m/s] over exactly ``n_steps`` steps, or None if infeasible."""
     if radial_min_m is None:
         res = _fuel_lp(model, x0, n_steps, u_max_N)
         return float(res.fun * model.dt_s / model.mass_kg) if res.status == 0 else None
     lp = FuelLp(model, u_max_N, n_steps, [radial_min_m, None, None], soft=False)
-    res = lp.solve(x0, method='ipm' if n_steps > 400 else 'simplex')
+    res = lp.solve(x0, method='ipm' if n_steps > IPM_MIN_STEPS else 'simplex')
+    if res.status != 0 and n_steps > IPM_MIN_STEPS:
+        # HiGHS's interior point method called an LP infeasible that its simplex solves (620 km,
+        # dx >= 0, 5,640 s: `experiment leo --altitude 620` stopped there), so the simplex decides.
+        res = lp.solve(x0, method='simplex')
     return float(res.fun) if res.status == 0 else None
 
 

@@ -17,6 +17,7 @@ import argparse
 import json
 import math
 import platform
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -89,6 +90,8 @@ def main(args) -> int:
         overrides['simulation']['duration_s'] = args.duration
     sc = deep_merge(sc, overrides)
     results = run_experiment(sc, sweep=not args.no_sweep, progress=not args.quiet)
+    for name, why in results['skipped_runs'].items():
+        print(f'experiment leo: run {name} skipped: {why}', file=sys.stderr)
     write_outputs(args.out, sc, results)
     print(leo_report.summary_table(results))
     print(f'wrote {args.out}/results.json, report.md and figures')
@@ -130,19 +133,38 @@ def run_plan(sc: dict, sweep: bool = True) -> dict:
     return plan
 
 
+def build_controllers(plan: dict) -> tuple[dict, dict]:
+    """({run: its controller}, {run: why it cannot be made}) for ``run_plan``'s runs: a variant
+    the base scenario cannot make (the forward-Euler model of a stable-form base has no terminal
+    LQR) is refused by the controller's own checks, and left out rather than stopping the rest."""
+    controllers, skipped = {}, {}
+    for name, (case, kind) in plan.items():
+        try:
+            controllers[name] = make_position_controller(case, kind)
+        except ValueError as exc:   # ParameterError included
+            skipped[name] = str(exc)
+    return controllers, skipped
+
+
 def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
                    frontier_points: int = FRONTIER_POINTS) -> dict:
     """Run every case; return the results.json content plus the trajectories under '_traj'.
 
+    A run whose controller cannot be made from this base scenario (e.g. the forward-Euler
+    model of a stable-form base: no terminal LQR) is left out and named, with why, in
+    ``skipped_runs``.
+
     ``frontier_points``: the LP frontier's sample count (fewer: a faster, coarser frontier; no
     other number changes)."""
     plan = run_plan(sc, sweep)
+    controllers, skipped = build_controllers(plan)
+    plan = {name: plan[name] for name in controllers}
     bar = _progress_bar(plan, progress)
     runs, trajectories = {}, {}
     for name, (case, kind) in plan.items():
         if bar is not None:
             bar.set_description(name)
-        traj = run_closed_loop(case, make_position_controller(case, kind), progress=bar)
+        traj = run_closed_loop(case, controllers.pop(name), progress=bar)
         runs[name] = _run_metrics(sc, case, kind, traj)
         trajectories[name] = traj
     if bar is not None:
@@ -154,7 +176,8 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
     place_on_violation_bound(sc, plan, runs, bounds['least_eq17_violation'])
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
-            'runs': runs, 'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS}, progress),
+            'runs': runs, 'skipped_runs': skipped,
+            'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS if n in plan}, progress),
             'environment': {'python': platform.python_version()}, '_traj': trajectories}
 
 

@@ -443,6 +443,10 @@ def _runs_section(doc, results):
                for n, r in results['runs'].items()],
               legend={'controller': 'the controller kind (`controller.kind`): none, mpc, mpc_fuel, lqr, lqr_saturated'},
               align='lll')
+    skipped = results.get('skipped_runs') or {}
+    if skipped:
+        doc.add('Not run: ' + '; '.join(f'`{n}` ({why})' for n, why in skipped.items())
+                + ' (its controller cannot be made from this base scenario).', '')
     doc.add('### Settling and fuel', '')
     doc.table(FUEL_HEADERS, _fuel_rows(results), FUEL_LEGEND, align='lrrrrrrl')
     doc.add('### Constraints and solver', '')
