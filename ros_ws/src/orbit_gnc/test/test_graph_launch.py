@@ -62,3 +62,22 @@ def test_launch_with_bag_records_every_step(tmp_path):
         assert counts[topic] == steps + 1, topic
     assert '/orbit/attitude' not in counts   # the LEO plant has no attitude model: no fake topic
     assert pids_with(str(tmp_path / 'run')) == []
+
+
+@pytest.mark.ros
+def test_real_time_starts_its_clock_once_the_controller_has_answered(tmp_path):
+    """Real time at 5000x (12 ms steps): the plant used to start its clock at once, so the
+    paper's MPC missed its first steps while it warmed up (coasted), and one lost first command
+    sends it 1,300 km away. The clock now starts when every controller has answered t_0."""
+    from orbit_gnc.ros.trajectory_log import load_result
+    run_dir = tmp_path / 'run'
+    proc = subprocess.Popen([EXE, 'launch', 'leo_mpc', '--run-dir', str(run_dir), '--rate', '5000',
+                             '--duration', '6000'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    out, err = proc.communicate(timeout=300)
+    r = load_result(run_dir / 'result.json')
+    assert r['mode'] == 'realtime' and r['steps'] == 100, err
+    first = [list(u) for u in r['u_hill_N'][:2]]
+    assert all(any(v != 0.0 for v in u) for u in first), (first, err)   # steps 0 and 1 under control
+    log = (run_dir / 'logs' / 'orbit_sim_node.log').read_text()
+    assert 'no first command' not in log

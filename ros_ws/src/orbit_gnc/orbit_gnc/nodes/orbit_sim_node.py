@@ -89,6 +89,7 @@ class OrbitSimNode(Node):
         self.warn_lost_logged = False
         self.coast_steps = 0
         self.started = False
+        self.arming_since_s = None   # real time: waiting for the first answers since [wall s] (_arm)
         self.start_wall_s = self._now()
         self.warn = ''
         self._refresh_readers()
@@ -143,8 +144,27 @@ class OrbitSimNode(Node):
         if self.stepping.lockstep:
             self._begin_step()
         else:
-            period = self.dt_s / self.params.values['rate_factor']
-            self.step_timer = self.create_timer(period, self._realtime_tick, clock=self.wall_clock())
+            # Real time starts once every controller has answered t_0 (_arm): a controller still
+            # warming up would otherwise cost the first steps, counted as coasted.
+            self.arming_since_s = self.arm_sent_s = self._now()
+
+    def _arm(self, now: float) -> None:
+        """Real time: start the clock when every controller has answered the state at t_0, or
+        after ``command_timeout_s`` (then the missing ones are named and the run coasts on
+        them); meanwhile resend that state every ``resend_period_s``."""
+        p = self.params.values
+        missing = self.stepping.missing()
+        if missing and now - self.arming_since_s < p['command_timeout_s']:
+            if now - self.arm_sent_s >= p['resend_period_s']:
+                self._publish_state(essential_only=True)
+                self.arm_sent_s = now
+            return
+        if missing:
+            self.get_logger().warn(f'no first command from {missing} within {p["command_timeout_s"]:g} s: '
+                                   'starting the clock, coasting on them')
+        self.arming_since_s = None
+        self.step_timer = self.create_timer(self.dt_s / p['rate_factor'], self._realtime_tick,
+                                            clock=self.wall_clock())
 
     # -- publishing ---------------------------------------------------------
     def _refresh_readers(self) -> None:
@@ -206,6 +226,8 @@ class OrbitSimNode(Node):
                 self.exit_code = 3
                 self._finish_run()
             return
+        if self.arming_since_s is not None:
+            self._arm(now)
         if not self.stepping.lockstep:
             return
         if self.gate.needs_resend(now):
@@ -259,6 +281,8 @@ class OrbitSimNode(Node):
             chk.reject(verdict)
             return
         chk.accepted += 1
+        if self.arming_since_s is not None:
+            self._arm(self._now())   # real time: the clock starts at the last first answer
         if self.stepping.ready():
             self._advance()
 

@@ -22,14 +22,16 @@ def plant_node_specs(dt_s: float, duration_s: float, roles) -> list[ParamSpec]:
         ParamSpec('controllers', roles, 'control roles the plant waits for each lockstep step',
                   choices=('position', 'attitude'), read_only=True),
         ParamSpec('command_timeout_s', 5.0, 'lockstep: wall-clock wait for a command before the '
-                  'plant coasts and declares the controller lost [s]', lo=1.0e-3, hi=600.0),
+                  'plant coasts and declares the controller lost; realtime: longest wait for the '
+                  "controllers' first answers before the clock starts [s]", lo=1.0e-3, hi=600.0),
         ParamSpec('lost_wait_s', 0.2, 'lockstep: wall-clock wait per step for a lost controller [s]',
                   lo=0.0, hi=600.0),
         ParamSpec('respawn_wait_s', 0.0, 'lockstep: wall-clock hold for a controller whose node '
                   'left the graph, awaiting its respawn, before the plant coasts on it [s]; '
                   '0: coast at once', lo=0.0, hi=3600.0, read_only=True),
-        ParamSpec('resend_period_s', 0.5, 'lockstep: wall-clock wait before the state is sent once '
-                  'more (first samples may be lost while endpoints match) [s]', lo=1.0e-3, hi=600.0),
+        ParamSpec('resend_period_s', 0.5, 'lockstep (and realtime, before its clock starts): '
+                  'wall-clock wait before the state is sent once more (first samples may be lost '
+                  'while endpoints match) [s]', lo=1.0e-3, hi=600.0),
         ParamSpec('stale_timeout_s', 2.0 * dt_s, 'realtime: a command older than this (sim time) '
                   'is dropped and the plant coasts [s]', lo=0.0, hi=1.0e6),
         ParamSpec('wait_for_subscribers', 0, 'extra subscribers of the relative state to wait for '

@@ -74,6 +74,10 @@ class RealtimeStepping:
     def refused(self, name: str, stamp_ns: int) -> bool:
         return False   # the timer steps; a refused command leaves the held one in place
 
+    def missing(self) -> list:
+        """The controllers that have not answered yet (none accepted from them)."""
+        return [name for name in self.gate.controllers if name not in self.latest]
+
     def ready(self) -> bool:
         return False   # the timer steps, not the commands
 
