@@ -117,9 +117,16 @@ def test_every_run_is_placed_against_the_least_eq17_excursion(results):
 def test_a_variant_the_base_scenario_cannot_make_is_left_out_and_named():
     # `experiment leo --scenario leo_mpc_stable` stopped with a traceback: its forward-Euler
     # variant has no terminal LQR. That run is now left out, with why; every other one is made.
+    import warnings
+
+    from scipy.linalg import LinAlgWarning
+
     from orbit_gnc_core.experiments.leo import build_controllers, run_plan
     plan = run_plan(load_scenario('leo_mpc_stable'), sweep=False)
-    controllers, skipped = build_controllers(plan)
+    with warnings.catch_warnings():
+        # the terminal-gain scan's ill-conditioned candidates no longer flood stderr (five before)
+        warnings.simplefilter('error', LinAlgWarning)
+        controllers, skipped = build_controllers(plan)
     assert list(skipped) == ['mpc_euler'] and 'terminal_region_m' in skipped['mpc_euler']
     assert set(controllers) == set(plan) - {'mpc_euler'}
     plan = run_plan(load_scenario('leo_mpc'), sweep=False)

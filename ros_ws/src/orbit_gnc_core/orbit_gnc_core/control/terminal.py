@@ -28,10 +28,11 @@ stated region (every position within ``region_m`` of the reference, at rest).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
+from scipy.linalg import LinAlgWarning, solve_discrete_are, solve_discrete_lyapunov
 
 from .cw_model import DiscreteCW
 
@@ -95,8 +96,15 @@ def choose_gain_scale(model: DiscreteCW, q_state, r, u_limit_N, region_m: float)
     invariant ellipsoid holds the whole position box of half-width ``region_m`` at rest."""
     states = region_states(region_m)
     for scale in GAIN_SCALES:
-        tc = terminal_controller(model, q_state, r, u_limit_N, scale)
+        # scipy warns of an ill-conditioned Lyapunov solve at many of the scales tried (five
+        # LinAlgWarnings for a forward-Euler model, none of whose scales then holds the box):
+        # only the chosen controller's warning is passed on, once.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter('always', LinAlgWarning)
+            tc = terminal_controller(model, q_state, r, u_limit_N, scale)
         if max(float(x @ tc.P @ x) for x in states) <= tc.alpha:
+            for w in caught[:1]:
+                warnings.warn(f'terminal LQR (R x {scale:g}): {w.message}', LinAlgWarning, stacklevel=2)
             return tc
     raise ValueError(f'controller.mpc.terminal_region_m={region_m} is invalid: no terminal LQR '
                      f'(R scaled up to {GAIN_SCALES[-1]:g}) holds it within the thrust limits')
