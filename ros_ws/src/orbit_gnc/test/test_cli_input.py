@@ -190,3 +190,14 @@ def test_in_process_commands_refuse_a_bad_scenario_in_one_line(tmp_path, args, p
     sc.write_text(f'extends: {base}\nsimulaton: {{}}\n')
     _one_line(_cli(*args, '--scenario', sc, '--out', out), prefix,
               "unknown key 'simulaton' (did you mean 'simulation'?)")
+
+
+@pytest.mark.parametrize('args, prefix, text', [
+    (['experiment', 'leo', '--scenario', 'geo_approach'], 'orbit-gnc experiment leo: ',
+     "scenario='geo_approach' is invalid: not a LEO scenario (mission 'geo'"),
+    (['experiment', 'geo', '--scenario', 'leo_mpc'], 'orbit-gnc experiment geo: ',
+     "scenario='leo_mpc' is invalid: not a GEO approach scenario"),
+])
+def test_an_experiment_refuses_the_other_missions_scenario(tmp_path, args, prefix, text):
+    # experiment leo on a GEO scenario stopped with a KeyError traceback (exit 1)
+    _one_line(_cli(*args, '--out', tmp_path / 'out'), prefix, text)

@@ -52,9 +52,9 @@ def check_inputs(name: str, args) -> None:
                       if v is not None}
             load_geo_scenario(args.scenario, {'limits': limits} if limits else None)
         else:
-            from orbit_gnc_core.scenario import load_scenario
+            from orbit_gnc_core.experiments.leo import load_leo_scenario
 
-            load_scenario(args.scenario)
+            load_leo_scenario(args.scenario)
     except (ValueError, FileNotFoundError) as exc:   # the scenario schema's one line
         raise InputError(str(exc)) from None
     check_output_dir('--out', args.out, keep=True)

@@ -29,6 +29,7 @@ from ..constants import earth_constants
 from ..leo.simulation import run_closed_loop
 from ..metrics import leo_metrics
 from ..scenario import deep_merge, load_scenario
+from ..validation import ParameterError
 from . import leo_figures, leo_report, leo_robustness
 
 IDEAL_ACTUATOR_N = 1.0e9   # "unsaturated" LQR: the plant gives whatever is asked (paper's LQR)
@@ -73,8 +74,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      'into --out.')
 
 
+def load_leo_scenario(name_or_path) -> dict:
+    """The scenario (``scenario.load_scenario``), refused in one line unless its mission is LEO."""
+    sc = load_scenario(name_or_path)
+    if sc.get('mission') != 'leo':
+        raise ParameterError(f'scenario={str(name_or_path)!r} is invalid: not a LEO scenario (mission '
+                             f"{sc.get('mission')!r}; allowed: a mission: leo scenario such as leo_mpc)")
+    return sc
+
+
 def main(args) -> int:
-    sc = load_scenario(args.scenario)
+    sc = load_leo_scenario(args.scenario)
     overrides = {'simulation': {}, 'orbit': {}}
     if args.altitude is not None:
         if not 150.0 <= args.altitude <= 2000.0:
