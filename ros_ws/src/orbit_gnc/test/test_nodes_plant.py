@@ -121,3 +121,29 @@ def test_realtime_stale_command_coasts_and_warns(domain_id, tmp_path):
     finally:
         stop(plant)
         obs.close()
+
+
+@pytest.mark.ros
+def test_realtime_clock_starts_without_a_controller_that_never_answers(domain_id, tmp_path):
+    """Real time waits for the first answers, but not for ever: after command_timeout_s the
+    plant names the silent controller, starts its clock and coasts every step on it."""
+    obs = Observer(domain_id, 'test_rt_silent')
+    obs.node.create_publisher(WrenchStamped, '/orbit/thrust_cmd', COMMAND_QOS)   # matched, silent
+    states = []
+    obs.record(Odometry, '/orbit/relative_state', callback=lambda s: states.append(stamp_to_ns(s.header.stamp)))
+    result = tmp_path / 'rt_silent.json'
+    log = tmp_path / 'plant.log'
+    plant = start_node('orbit_sim_node', {
+        'scenario': 'leo_mpc', 'mode': 'realtime', 'rate_factor': 600.0, 'duration_s': 600.0,
+        'command_timeout_s': 1.0, 'resend_period_s': 0.2, 'result_path': str(result),
+        'position_source': obs.node.get_name()}, graph_env(domain_id), log)
+    try:
+        assert obs.spin_until(lambda: plant.poll() is not None, 120), log.read_text()
+        r = load_result(result)
+        assert r['mode'] == 'realtime' and r['steps'] == 10 and r['coast_steps'] == 10
+        text = log.read_text()
+        assert "no first command from ['position'] within 1 s" in text, text
+        assert states.count(0) >= 2, states[:5]     # t_0 was resent while the plant waited
+    finally:
+        stop(plant)
+        obs.close()
