@@ -155,7 +155,8 @@ def _violation_lp(model, u_max_N, n_steps, lower_m, upper_m):
 HIGHS_ATTEMPTS = (None, 'simplex', 'ipm')
 
 
-def _run(h, what: str) -> np.ndarray:
+def _run(h, what: str) -> np.ndarray | None:
+    """HiGHS's optimal point (``HIGHS_ATTEMPTS``), None if it proves the LP infeasible."""
     for solver in HIGHS_ATTEMPTS:
         if solver is not None:
             h.clearSolver()
@@ -166,7 +167,7 @@ def _run(h, what: str) -> np.ndarray:
             h.setOptionValue('solver', 'choose')
             return np.asarray(h.getSolution().col_value)
         if status == highspy.HighsModelStatus.kInfeasible:
-            break
+            return None
     raise RuntimeError(f'least-violation LP, {what}: HiGHS says {h.modelStatusToString(status)}')
 
 
@@ -205,16 +206,17 @@ def min_violation(n_rad_s, mass_kg, x0, u_max_N, horizon_s, lower_m, upper_m, dt
     h = quiet_highs()
     h.passModel(highs_model(cost, a, np.append(lp.lb, 0.0), np.append(lp.ub, np.inf),
                             np.concatenate((rhs, box_lo)), np.concatenate((rhs, box_hi))))
-    try:
-        e_min = _run(h, 'least excursion')[e_col]
-    except RuntimeError:
-        if h.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
-            raise RuntimeError(f'least-violation LP: no rest at the origin within {horizon_s} s') from None
-        raise
+    first = _run(h, 'least excursion')
+    if first is None:
+        raise RuntimeError(f'least-violation LP: no rest at the origin within {horizon_s} s')
+    e_min = first[e_col]
     h.changeColBounds(e_col, 0.0, e_min * (1.0 + VIOLATION_SLACK) + VIOLATION_SLACK * lp.scale[0])
     cols = np.arange(lp.n_var + 1, dtype=np.int32)
     h.changeColsCost(cols.size, cols, np.append(lp.cost, 0.0))
-    x = _run(h, 'least fuel at that excursion')[:lp.n_var]
+    x = _run(h, 'least fuel at that excursion')
+    if x is None:   # the first stage's optimum keeps it feasible: HiGHS contradicted itself
+        raise RuntimeError('least-violation LP, least fuel at that excursion: HiGHS says infeasible')
+    x = x[:lp.n_var]
     return {'violation_m': float(e_min / lp.scale[0]), 'delta_v_m_s': lp.delta_v_m_s(x),
             'thrust_N': lp.thrust_N(x), 'position_m': lp.states(x)[:, :3], 'horizon_s': n_steps * dt_s,
             'dt_s': float(dt_s)}

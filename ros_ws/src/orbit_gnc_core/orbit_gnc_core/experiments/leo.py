@@ -276,11 +276,28 @@ def _manoeuvre(sc):
     return n, sc['spacecraft']['mass_kg'], x0, sc['thrusters']['max_force_N']
 
 
+def _frontier_horizon_s(n_rad_s: float, dt_s: float) -> float:
+    """FRONTIER_ORBITS orbits [s], rounded down to the ``dt_s`` grid: the longest manoeuvre the
+    LP bounds consider."""
+    return math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n_rad_s / dt_s) * dt_s
+
+
+def _bound_skip_note(run: dict, case: dict, u_max) -> str | None:
+    """Why an LP bound of the base scenario does not apply to ``run`` (flown on ``case``):
+    it did not settle, or its ideal actuator exceeds the thrust limits ``u_max`` the bound
+    assumes; None if it applies."""
+    if run['settle_time_s'] is None:
+        return 'did not settle'
+    if list(case['thrusters']['max_force_N']) != list(u_max):
+        return 'ideal actuator: thrust beyond the limits the bound assumes'
+    return None
+
+
 def time_fuel_frontier(sc: dict, n_points: int = FRONTIER_POINTS) -> dict:
     """The LP time-fuel frontier from the minimum time to FRONTIER_ORBITS orbits, with the thrust
     limits alone and with the no-altitude-loss bound dx >= 0 as well."""
     n, mass, x0, u_max = _manoeuvre(sc)
-    t_max = math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n / LP_DT_S) * LP_DT_S
+    t_max = _frontier_horizon_s(n, LP_DT_S)
     return {'thrust_limits': fuel_frontier(n, mass, x0, u_max, t_max, n_points, LP_DT_S),
             'radial_dx_ge_0': fuel_frontier(n, mass, x0, u_max, t_max, n_points, LP_DT_S, radial_min_m=0.0),
             'max_time_s': t_max, 'orbits': FRONTIER_ORBITS,
@@ -297,7 +314,7 @@ def least_eq17_violation(sc: dict) -> dict:
     n, mass, x0, u_max = _manoeuvre(sc)
     dt = sc['simulation']['control_dt_s']
     mpc = sc['controller']['mpc']
-    horizon = math.floor(FRONTIER_ORBITS * 2.0 * np.pi / n / dt) * dt
+    horizon = _frontier_horizon_s(n, dt)
     r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
     plan_x = np.vstack((x0[None, :3], r['position_m']))
     return {'violation_m': r['violation_m'], 'delta_v_m_s': r['delta_v_m_s'], 'horizon_s': r['horizon_s'],
@@ -316,14 +333,13 @@ def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> N
     within the bound's horizon. Otherwise None, with ``eq17_violation_ratio_note``."""
     u_max = sc['thrusters']['max_force_N']    # the limits the bound assumes (least_eq17_violation)
     for name, run in runs.items():
-        case = plan[name][0]
         run['eq17_violation_ratio'] = None
-        if run['control_dt_s'] != bound['dt_s']:
-            run['eq17_violation_ratio_note'] = 'another sample time than the bound'
-        elif list(case['thrusters']['max_force_N']) != list(u_max):
-            run['eq17_violation_ratio_note'] = 'ideal actuator: thrust beyond the limits the bound assumes'
-        elif run['settle_time_s'] is None or run['settle_time_s'] > bound['horizon_s']:
-            run['eq17_violation_ratio_note'] = 'did not settle within the bound\'s horizon'
+        skip = ('another sample time than the bound' if run['control_dt_s'] != bound['dt_s']
+                else _bound_skip_note(run, plan[name][0], u_max))
+        if skip is None and run['settle_time_s'] > bound['horizon_s']:
+            skip = 'did not settle within the bound\'s horizon'
+        if skip is not None:
+            run['eq17_violation_ratio_note'] = skip
         elif bound['violation_m'] > 0.0:
             run['eq17_violation_ratio'] = run['eq17_violation_m'] / bound['violation_m']
         else:
@@ -359,11 +375,9 @@ def place_on_frontier(sc: dict, plan: dict, runs: dict) -> None:
         run['lp_fuel_bound_m_s'] = run['fuel_ratio'] = None
         run['lp_fuel_bound_radial_m_s'] = run['fuel_ratio_radial'] = None
         run['lp_time_s'] = None
-        if run['settle_time_s'] is None:
-            run['lp_fuel_bound_note'] = 'did not settle'
-            continue
-        if list(case['thrusters']['max_force_N']) != list(u_max):
-            run['lp_fuel_bound_note'] = 'ideal actuator: thrust beyond the limits the bound assumes'
+        skip = _bound_skip_note(run, case, u_max)
+        if skip is not None:
+            run['lp_fuel_bound_note'] = skip
             continue
         t_lp = lp_time_s(max(run['settle_time_s'], LP_DT_S))
         run['lp_time_s'] = t_lp
