@@ -18,8 +18,10 @@ is asserted.
 (c) The fuel-optimal MPC (controller.kind mpc_fuel, HiGHS, one persistent model per LP size,
     hot started) against the quadratic MPC at each horizon (the fuel MPC's plan of Np steps, its
     hold plan min(10, Np) steps, dt = 60 s): closed loop of ``--steps`` steps each; per step our
-    wall time of ``command()``, of the ``Highs.run()`` call, HiGHS's own run clock over it, and
-    the same LP replayed through scipy's ``milp`` (a new model per call).
+    wall time of ``command()``, of the call into HiGHS (through its C API the compiled step,
+    control/fuel_fused.py; through highspy the ``Highs.run()`` call), HiGHS's own run clock over
+    it, and the same LP replayed through scipy's ``milp`` (a new model per call).
+    ``ORBIT_GNC_HIGHS_INTERFACE=python|c_api`` chooses the interface.
 (d) Solver choice for the fuel MPC: the LPs of the shipped leo_mpc_fuel closed loop (recorded), solved
     by HiGHS (scipy milp, cold) and by OSQP (the same LP with the small quadratic term
     ``--osqp-quad`` x the fuel price on the thrust, warm started from the previous step's solution)
@@ -306,21 +308,25 @@ def highs_own_ms(lp, x0, d):
 def bench_fuel(horizons, n_steps, dt_s):
     print(f'\n## (c) Fuel-optimal MPC (HiGHS, persistent models) vs quadratic MPC (OSQP), closed loop of '
           f'config/leo.yaml, dt = {dt_s:g} s, {n_steps} steps per horizon')
+    from orbit_gnc_core.control.highs_capi import c_api_unavailable
+    from orbit_gnc_core.control.hot_lp import interface
+    how = interface()
+    print(f'HiGHS interface: {how}' + (' (the fuel MPC\'s step compiled whole: control/fuel_fused.py)' if how == 'c_api'
+                                       else f' ({c_api_unavailable() or "ORBIT_GNC_HIGHS_INTERFACE=python"})')
+          + '; ORBIT_GNC_HIGHS_INTERFACE=python|c_api chooses.')
     print('Quadratic MPC: Np as in (a); ours = command() [ms], OSQP = its info.run_time. Fuel MPC: plan of Np '
-          'steps (hold plan min(10, Np)); ours = command() [ms]; run() = the wall time of the Highs.run() call '
-          'into the library [ms]; HiGHS own = HiGHS\'s run clock over that call (getRunTime) [ms]; milp = the '
+          'steps (hold plan min(10, Np)); ours = command() [ms]; call = the wall time of the call into the '
+          'library [ms] (c_api: the compiled step, right-hand side to plan summary; python: highspy\'s '
+          'Highs.run()); HiGHS own = HiGHS\'s run clock over that call (getRunTime) [ms]; milp = the '
           'same LP replayed through scipy.optimize.milp (a new model per call, as the controller did before) [ms]. '
-          '"nominal" = steps with one LP (no re-plan: a plan adds the feasibility LPs of its bisection). '
-          '"from basis" = nominal steps answered from the last optimal basis, HiGHS not called '
-          '(control/basis_resolve.py); ours, run(), HiGHS own and the ratios are over the other nominal '
-          'steps (HiGHS called), per step, then median / p99; "from basis ours" is their step time. '
-          'ORBIT_GNC_FUEL_BASIS=0 turns the basis reuse off.')
+          '"nominal" = steps with one LP (no re-plan: a plan adds the feasibility LPs of its bisection); '
+          'ratios per nominal step, then median / p99.')
     print()
     print('| Np | quad ours med / p99 [ms] | quad OSQP med / p99 [ms] | quad ours/OSQP med | fuel nominal steps | '
-          'fuel ours med / p99 [ms] | run() med / p99 [ms] | HiGHS own med / p99 [ms] | ours/own med / p99 | '
-          'ours/run() med / p99 | milp med / p99 [ms] | milp/ours med | simplex iter med | plans | '
-          'fuel settle [s] / delta-v [m/s] | from basis steps | from basis ours med / p99 [ms] |')
-    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
+          'fuel ours med / p99 [ms] | call med / p99 [ms] | HiGHS own med / p99 [ms] | ours/own med / p99 | '
+          'ours/call med / p99 | milp med / p99 [ms] | milp/ours med | simplex iter med | plans | '
+          'fuel settle [s] / delta-v [m/s] |')
+    print('|----|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
     from orbit_gnc_core.metrics import leo_metrics
     for n_pred in horizons:
         n_ctrl = 4 if n_pred == 10 else max(1, n_pred // 4)
@@ -330,12 +336,9 @@ def bench_fuel(horizons, n_steps, dt_s):
         q_ok = np.array([o.status == 'ok' for o in q_outs])
         sc = fuel_scenario(n_pred, dt_s)
         ctrl, xs, ds, outs = closed_loop_fuel(sc, n_steps)
-        ok_one = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
-        basis = ok_one & np.array([o.info.get('basis_solves', 0) > 0 for o in outs])
-        nominal = ok_one & ~basis
+        nominal = np.array([o.status == 'ok' and not o.info.get('replanned') for o in outs])
         field = lambda key: np.array([o.info.get(key, np.nan) for o in outs])[nominal]
         ours, call, own = field('solve_time_ms'), field('solver_time_ms'), field('highs_run_time_ms')
-        ours_basis = np.array([o.info['solve_time_ms'] for o in outs])[basis]
         iters = field('simplex_iterations')
         milp = []
         for k in np.flatnonzero(nominal):
@@ -354,8 +357,7 @@ def bench_fuel(horizons, n_steps, dt_s):
               f'{med(ours):6.3f} / {pct(ours, 99):6.3f} | {med(call):6.3f} / {pct(call, 99):6.3f} | '
               f'{med(own):6.3f} / {pct(own, 99):6.3f} | {med(r_own):5.2f} / {pct(r_own, 99):5.2f} | '
               f'{med(r_call):5.2f} / {pct(r_call, 99):5.2f} | {med(milp):6.3f} / {pct(milp, 99):6.3f} | '
-              f'{med(milp / ours):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | {settle} / {m["delta_v_m_s"]:.2f} | '
-              f'{int(basis.sum())} | {med(ours_basis):6.3f} / {pct(ours_basis, 99):6.3f} |')
+              f'{med(milp / ours):5.2f} | {med(iters):6.0f} | {ctrl.stats["plans"]} | {settle} / {m["delta_v_m_s"]:.2f} |')
     print('Target (issue 11): ours within 1.3 x the solver\'s own time at every horizon.')
 
 

@@ -6,6 +6,7 @@ import numpy as np
 
 from orbit_gnc_core.control.cw_model import discretise_cw
 from orbit_gnc_core.control.fuel_lp import FuelLp
+from orbit_gnc_core.control import highs_capi
 from orbit_gnc_core.control.hot_lp import HotLp
 
 MODEL = discretise_cw(1.1e-3, 60.0, 100.0)
@@ -50,57 +51,67 @@ def test_the_first_model_of_a_process_prints_nothing():
     assert out.stdout == 'before\nafter\n' and 'HiGHS' not in out.stderr
 
 
-def test_the_last_basis_answers_small_changes_and_hands_large_ones_to_highs():
-    """Hold-like steps (small moves of the state): answered from the last optimal basis, the
-    same optimum as milp; a large jump breaks a bound of that basis and goes to HiGHS."""
-    lp = FuelLp(MODEL, [0.2] * 3, 10, [0.0, None, None], [5000.0] * 3, soft=True)
-    hot, cold = HotLp(lp), HotLp(lp, reuse_basis=False)
-    rng = np.random.default_rng(11)
-    x_hold = np.array([0.5, -0.3, 0.2, 1e-4, -2e-4, 1e-4])
-    hot.solve(x_hold)                     # HiGHS: the basis to reuse
-    from_basis = []
-    for k in range(20):
-        x = x_hold + rng.normal(0.0, [1e-3] * 3 + [1e-7] * 3)
-        ref, res, res_cold = lp.solve(x), hot.solve(x), cold.solve(x)
-        assert res.status == 0 and ref.status == 0
-        assert abs(lp.cost @ res.x - ref.fun) <= 1e-9 * max(1.0, abs(ref.fun))
-        assert np.abs(res.x - res_cold.x).max() <= 1e-8    # the same vertex
-        lo, hi = lp.row_bounds(x)
-        rows = lp.A @ res.x
-        assert np.all(rows >= lo - 1e-7) and np.all(rows <= hi + 1e-7)
-        assert np.all(res.x >= lp.lb - 1e-9) and np.all(res.x <= lp.ub + 1e-9)
-        from_basis.append(res.from_basis)
-    assert all(from_basis[1:]) and hot.basis_solves >= 19 and cold.basis_solves == 0
-    far = hot.solve(START)                # 1 km away: another basis, HiGHS solves it
-    ref = lp.solve(START)
-    assert not far.from_basis and far.status == 0
-    assert abs(lp.cost @ far.x - ref.fun) <= 1e-9 * max(1.0, abs(ref.fun))
+def _sequence(lp, n_states=12, seed=7):
+    rng = np.random.default_rng(seed)
+    for k in range(n_states):
+        yield (START * (1.0 - k / n_states) + rng.normal(0.0, [20.0] * 3 + [0.01] * 3),
+               rng.normal(0.0, 1e-6, 3))
 
 
-def test_the_fuel_mpc_flies_the_same_with_and_without_the_basis_reuse(monkeypatch):
-    """leo_mpc_fuel for 6 h: answers from the last basis in station keeping, the same
-    manoeuvre as HiGHS alone (its first moves to 1e-9 N, its delta-v to 1e-9 relative)."""
+def test_the_c_api_and_highspy_give_the_same_points_bit_for_bit(monkeypatch):
+    """The same LP along the same states through HiGHS's C API (the compiled step and its
+    Python path) and through highspy: the same status, iterations, point and summary."""
+    from orbit_gnc_core.control import hot_lp
+
+    assert hot_lp.interface() == 'c_api', highs_capi.c_api_unavailable()
+    lp = FuelLp(MODEL, [0.2] * 3, 20, [0.0, None, None], [5000.0] * 3, soft=True)
+    fused, capi = HotLp(lp), HotLp(lp)
+    monkeypatch.setenv('ORBIT_GNC_HIGHS_INTERFACE', 'python')
+    py = HotLp(lp)
+    assert (fused.interface, py.interface) == ('c_api', 'python')
+    for x, d in _sequence(lp):
+        r_fused, s_fused = fused.solve_summary(x, d)
+        r_capi, r_py = capi.solve(x, d), py.solve(x, d)
+        _, s_py = py.solve_summary(x, d)          # its second solve from the same state: 0 iterations
+        assert r_fused.status == r_capi.status == r_py.status == 0
+        assert r_fused.iterations == r_capi.iterations == r_py.iterations
+        assert np.array_equal(r_fused.x, r_py.x) and np.array_equal(r_capi.x, r_py.x)
+        assert s_fused == s_py
+        u = lp.first_thrust_N(r_py.x)
+        assert s_fused[:3] == tuple(np.clip(u, -0.2, 0.2)) and s_fused[3:5] == lp.terminal_miss(r_py.x)
+        assert s_fused[5] == lp.max_slack_m(r_py.x)
+        assert abs(s_fused[6] - lp.delta_v_m_s(r_py.x)) <= 1e-12 * lp.delta_v_m_s(r_py.x)
+        assert r_fused.own_ms > 0.0 and r_fused.run_call_ms >= r_fused.own_ms
+
+
+def test_a_failed_c_api_check_falls_back_to_highspy_and_says_why(monkeypatch):
+    monkeypatch.setattr(highs_capi, '_check_version', lambda lib: 'HiGHS 0.0.0 (a test)')
+    monkeypatch.setattr(highs_capi, '_REASON', [])
+    highs_capi.library.cache_clear()
+    try:
+        assert highs_capi.library() is None
+        assert highs_capi.c_api_unavailable() == 'HiGHS 0.0.0 (a test)'
+        lp = FuelLp(MODEL, [0.2] * 3, 10, [0.0, None, None], soft=True)
+        hot = HotLp(lp)
+        res, summary = hot.solve_summary(START, np.zeros(3))
+        assert hot.interface == 'python' and res.status == 0 and summary is not None
+    finally:
+        highs_capi.library.cache_clear()
+
+
+def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch):
+    """leo_mpc_fuel for 6 h, its step compiled whole (C API) and through highspy: the same
+    commands bit for bit, the same settle time and delta-v."""
     from orbit_gnc_core.loop import run_loop
     from orbit_gnc_core.missions import mission_of
     from orbit_gnc_core.scenario import load_scenario
 
-    answered = []
-    solve = HotLp.solve
-
-    def counting(self, x0, d=None):
-        res = solve(self, x0, d)
-        answered.append(res.from_basis)
-        return res
-
-    monkeypatch.setattr(HotLp, 'solve', counting)
     runs, metrics = {}, {}
-    for flag in ('1', '0'):
-        monkeypatch.setenv('ORBIT_GNC_FUEL_BASIS', flag)
-        answered.clear()
+    for name in ('c_api', 'python'):
+        monkeypatch.setenv('ORBIT_GNC_HIGHS_INTERFACE', name)
         sc = load_scenario('leo_mpc_fuel')
-        runs[flag] = run_loop(sc, duration_s=21600.0)[0]
-        metrics[flag] = mission_of(sc).metrics(sc, runs[flag].result())
-        assert (sum(answered) > 20) if flag == '1' else (sum(answered) == 0), sum(answered)
-    assert np.abs(runs['1'].blocks['u_hill_N'] - runs['0'].blocks['u_hill_N']).max() <= 1e-9
-    assert metrics['1']['settle_time_s'] == metrics['0']['settle_time_s'] == 3060.0
-    assert abs(metrics['1']['delta_v_m_s'] / metrics['0']['delta_v_m_s'] - 1.0) <= 1e-9
+        runs[name] = run_loop(sc, duration_s=21600.0)[0]
+        metrics[name] = mission_of(sc).metrics(sc, runs[name].result())
+    assert np.array_equal(runs['c_api'].blocks['u_hill_N'], runs['python'].blocks['u_hill_N'])
+    assert metrics['c_api']['settle_time_s'] == metrics['python']['settle_time_s'] == 3060.0
+    assert metrics['c_api']['delta_v_m_s'] == metrics['python']['delta_v_m_s']

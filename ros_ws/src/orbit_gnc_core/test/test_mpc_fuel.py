@@ -201,6 +201,7 @@ def test_solver_failure_flies_the_shifted_plan_then_zero(monkeypatch):
     planned = c._last[0].thrust_N(c._last[1])
     failed = hot_lp.HotResult(1, None, 'Time limit reached', 0.0, 0.0, 0)
     monkeypatch.setattr(hot_lp.HotLp, 'solve', lambda self, *a, **k: failed)
+    monkeypatch.setattr(hot_lp.HotLp, 'solve_summary', lambda self, *a, **k: (failed, None))
     second = c.command(60.0, [990.0, 990.0, 990.0, 0, 0, 0])
     assert first.status == 'ok' and second.status == 'shifted_plan'
     np.testing.assert_allclose(second.u_hill_N, planned[1])

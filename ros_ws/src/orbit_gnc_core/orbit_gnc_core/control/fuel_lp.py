@@ -29,12 +29,14 @@ import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, linprog, milp
 
 from .cw_model import DiscreteCW
+from .fuel_fused import dynamics_rhs
 
 M_PER_KM = 1000.0
 # HiGHS solves this LP fastest with the state in m and m/s (its own scaling does the rest):
 # with positions in km the hard 10 s frontier LPs took 3 to 5 times longer (N = 300: 0.54 vs
 # 0.11 s; N = 500: 1.75 vs 0.52 s), the 60 s MPC LP (N = 52) the same (6.9 vs 7.0 ms median).
 UNIT_SCALE = (1.0, 1.0)
+_ZERO3 = np.zeros(3)
 
 
 def _sides(lower_m, upper_m):
@@ -140,8 +142,9 @@ class FuelLp:
         """(6 N,) right-hand side of the dynamics rows (scaled) for measured state ``x0`` [m, m/s]
         and held disturbance ``d`` [m/s^2]; written into ``out`` when given."""
         rhs = np.empty(6 * self.n) if out is None else out
-        rhs.reshape(self.n, 6)[:] = 0.0 if d is None else self.bd @ np.asarray(d, dtype=float)
-        rhs[:6] += self.a @ (self.scale * np.asarray(x0, dtype=float))
+        d = _ZERO3 if d is None else np.ascontiguousarray(d, dtype=np.float64).reshape(3)
+        # the compiled step's own kernel: the same LP whichever path poses it (fuel_fused)
+        dynamics_rhs(self.a, self.bd, self.scale, np.ascontiguousarray(x0, dtype=np.float64).reshape(6), d, rhs)
         return rhs
 
     def row_bounds(self, x0, d=None):

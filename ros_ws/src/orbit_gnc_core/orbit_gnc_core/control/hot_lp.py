@@ -4,32 +4,31 @@ The fuel MPC solves the same LP every step with new dynamics rows' bounds (the m
 and the disturbance move only the right-hand side). scipy's ``milp`` builds and checks a new
 HiGHS model on every call (about 1 ms at N = 10, half the step); here the model is passed once
 and each solve changes only those bounds, so HiGHS starts from the previous optimal basis (a
-hot start: in station keeping, 0 simplex iterations). highspy is HiGHS's own Python package;
-only its public methods are used (``passModel``, ``changeRowsBounds``, ``run``,
-``getModelStatus``, ``getSolution``, ``getBasicVariables``, ``getBasisSolve``, ``getRunTime``,
-``getInfoValue``).
+hot start: in station keeping, 0 simplex iterations).
 
-Where HiGHS would stop after 0 iterations, ``run()`` is not called: the last optimal basis,
-through HiGHS's own factorisation of it (``getBasisSolve``, :mod:`.basis_resolve`), gives the
-new basic solution, which is optimal whenever it keeps every bound (the cost and the matrix
-have not changed). Only when it breaks one does HiGHS run. ``HotResult.from_basis`` says which;
-``ORBIT_GNC_FUEL_BASIS=0`` turns it off.
+Two interfaces to the same library (``ORBIT_GNC_HIGHS_INTERFACE``, :func:`interface`): HiGHS's C
+API (:mod:`.highs_capi`; the fuel MPC's step is then one compiled call, :mod:`.fuel_fused`), the
+default, and highspy, HiGHS's own Python package (public methods only: ``passModel``,
+``changeRowsBounds``, ``run``, ``getModelStatus``, ``getSolution``, ``getRunTime``,
+``getInfoValue``), used when the C API's check fails. Both give the same points bit for bit
+(``test_hot_lp.py``).
 
-Measured in ``bench/bench_leo.py`` (tables (c) and (e), docs/leo_frontier.md).
+Measured in ``bench/bench_leo.py`` (tables (c) and (d), docs/leo_frontier.md).
 """
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import highspy
 import numpy as np
 
-from .basis_resolve import BasisResolve
+from . import fuel_fused, highs_capi
 
 _HEADER_LOCK = threading.Lock()
 _header_done = False
@@ -71,19 +70,18 @@ def quiet_highs() -> highspy.Highs:
     return h
 
 
-@dataclass(frozen=True)
-class HotResult:
-    """One solve. ``status``: 0 optimal, 2 infeasible, 1 anything else (as scipy's ``milp``)."""
+class HotResult(NamedTuple):
+    """One solve. ``status``: 0 optimal, 2 infeasible, 1 anything else (as scipy's ``milp``).
+    (A named tuple: made every step, three times faster to build than a frozen dataclass.)"""
     status: int
     x: np.ndarray | None
     message: str
     own_ms: float          # HiGHS's own run clock (getRunTime) over this solve [ms]
-    run_call_ms: float     # wall time of the run() call into the library [ms]
+    run_call_ms: float     # wall time of the call into the library [ms]
     iterations: int        # simplex iterations of this solve
-    from_basis: bool = False   # the last optimal basis's solution, HiGHS not called (0, 0, 0 above)
 
 
-_STATUS = {highspy.HighsModelStatus.kOptimal: 0, highspy.HighsModelStatus.kInfeasible: 2}
+_STATUS = {int(highspy.HighsModelStatus.kOptimal): 0, int(highspy.HighsModelStatus.kInfeasible): 2}
 
 
 def highs_model(cost, a, col_lo, col_hi, row_lo, row_hi) -> highspy.HighsLp:
@@ -107,6 +105,54 @@ def highs_lp(lp, row_lo, row_hi, feasibility: bool = False) -> highspy.HighsLp:
     return highs_model(np.zeros(lp.n_var) if feasibility else lp.cost, lp.A, lp.lb, lp.ub, row_lo, row_hi)
 
 
+class _HighspyLp:
+    """The LP in a ``highspy.Highs`` (the fallback when the C API is not used; the same methods as
+    :class:`~.highs_capi.CApiLp`)."""
+
+    handle = None
+
+    def __init__(self, cost, a, col_lo, col_hi, row_lo, row_hi):
+        self._h = quiet_highs()
+        self._h.passModel(highs_model(cost, a, col_lo, col_hi, row_lo, row_hi))
+        self._rows = {}
+
+    def set_equal_rows(self, values):
+        rows = self._rows.get(values.size)
+        if rows is None:
+            rows = self._rows[values.size] = np.arange(values.size, dtype=np.int32)
+        self._h.changeRowsBounds(values.size, rows, values, values)
+
+    def run(self):
+        return int(self._h.run())
+
+    def model_status(self) -> int:
+        return int(self._h.getModelStatus())
+
+    def solution(self):
+        return np.asarray(self._h.getSolution().col_value)
+
+    def run_time_s(self) -> float:
+        return self._h.getRunTime()
+
+    def iterations(self) -> int:
+        return int(self._h.getInfoValue('simplex_iteration_count')[1])
+
+
+def interface() -> str:
+    """'c_api' (HiGHS's C API, :mod:`.highs_capi`, the fuel MPC's step compiled whole:
+    :mod:`.fuel_fused`) or 'python' (highspy): ``ORBIT_GNC_HIGHS_INTERFACE`` chooses, c_api by
+    default when its check passes."""
+    if os.environ.get('ORBIT_GNC_HIGHS_INTERFACE', 'c_api') == 'python':
+        return 'python'
+    return 'c_api' if highs_capi.library() is not None else 'python'
+
+
+@functools.lru_cache(maxsize=None)
+def status_message(code: int) -> str:
+    """HiGHS's text for the model status ``code`` ('Optimal', 'Infeasible', ...)."""
+    return quiet_highs().modelStatusToString(highspy.HighsModelStatus(code))
+
+
 class HotLp:
     """The LP ``lp`` held in one HiGHS model; ``feasibility``: zero cost (any feasible point).
 
@@ -122,54 +168,48 @@ class HotLp:
     True
     """
 
-    def __init__(self, lp, feasibility: bool = False, reuse_basis: bool | None = None):
+    def __init__(self, lp, feasibility: bool = False):
         self.lp = lp
-        self._h = quiet_highs()
-        self._h.passModel(highs_lp(lp, lp.row_lo, lp.row_hi, feasibility))
-        self._rows = np.arange(6 * lp.n, dtype=np.int32)
+        self.interface = interface()
+        cost = np.zeros(lp.n_var) if feasibility else lp.cost
+        args = (cost, lp.A, lp.lb, lp.ub, lp.row_lo, lp.row_hi)
+        lib = highs_capi.library() if self.interface == 'c_api' else None
+        self._lp = highs_capi.CApiLp(lib, *args) if lib is not None else _HighspyLp(*args)
         self._rhs = np.empty(6 * lp.n)
-        # None: on unless ORBIT_GNC_FUEL_BASIS=0 (benchmarks and the tests that compare)
-        self.reuse_basis = (os.environ.get('ORBIT_GNC_FUEL_BASIS', '1') != '0' if reuse_basis is None
-                            else bool(reuse_basis))
-        self._optimal = None      # (x, rhs) of HiGHS's last run when optimal
-        self._basis = None        # its basis as a BasisResolve, once asked for
-        self.basis_solves = 0     # solves answered from it
-
-    def _last_basis(self):
-        """HiGHS's last optimal basis as a :class:`BasisResolve` (built at the first solve after
-        the run that found it: a plan used once never pays for it); None without one."""
-        if self._basis is None and self._optimal is not None:
-            h, lp = self._h, self.lp
-            status, basic = h.getBasicVariables()
-            if status != highspy.HighsStatus.kOk:
-                self._optimal = None
-                return None
-            self._basis = BasisResolve(lp.A, lp.lb, lp.ub, lp.row_lo, lp.row_hi, *self._optimal, basic,
-                                       lambda b: h.getBasisSolve(b)[1], 6 * lp.n)
-        return self._basis
+        self._row = self._keep = None
+        if lib is not None and lp.soft and not feasibility:
+            self._iter_out = np.zeros(1, dtype=np.int32)
+            self._row, self._keep = fuel_fused.step_row(lib, self._lp, lp, self._rhs, self._iter_out)
 
     def solve(self, x0, d=None) -> HotResult:
         """Solve from measured state ``x0`` [m, m/s] with disturbance ``d`` [m/s^2] held."""
-        h = self._h
+        hl = self._lp
         rhs = self.lp.dynamics_rhs(x0, d, out=self._rhs)
-        basis = self._last_basis() if self.reuse_basis else None
-        if basis is not None:
-            x = basis.solve(rhs)
-            if x is not None:
-                self.basis_solves += 1
-                return HotResult(0, x, 'Optimal', 0.0, 0.0, 0, True)
-        h.changeRowsBounds(rhs.size, self._rows, rhs, rhs)
-        own0 = h.getRunTime()
+        hl.set_equal_rows(rhs)
+        own0 = hl.run_time_s()
         t0 = time.perf_counter()
-        h.run()
+        hl.run()
         call_ms = 1e3 * (time.perf_counter() - t0)
-        own_ms = 1e3 * (h.getRunTime() - own0)
-        model_status = h.getModelStatus()
-        status = _STATUS.get(model_status, 1)
-        x = np.asarray(h.getSolution().col_value) if status == 0 else None
-        # The basis is tried at the next solve only when it has held one step already (HiGHS
-        # kept it, 0 iterations): where it changes each step, trying it costs more than it saves.
-        iterations = int(h.getInfoValue('simplex_iteration_count')[1])
-        stable = x is not None and iterations == 0
-        self._optimal, self._basis = ((x, rhs.copy()) if stable else None), None
-        return HotResult(status, x, h.modelStatusToString(model_status), own_ms, call_ms, iterations)
+        own_ms = 1e3 * (hl.run_time_s() - own0)
+        code = hl.model_status()
+        status = _STATUS.get(code, 1)
+        x = hl.solution() if status == 0 else None
+        return HotResult(status, x, status_message(code), own_ms, call_ms, hl.iterations())
+
+    def solve_summary(self, x0, d) -> tuple[HotResult, tuple | None]:
+        """:meth:`solve` of the soft LP from ``x0`` (6,) and ``d`` (3,) (float64 arrays), and
+        ``fuel_fused.plan_summary`` of its solution (None unless optimal). With the C API it is
+        one compiled call (:func:`.fuel_fused.lp_step`), ``run_call_ms`` then its wall time."""
+        if self._row is None:
+            res = self.solve(x0, d)
+            if res.status != 0:
+                return res, None
+            lp = self.lp
+            return res, fuel_fused.plan_summary(res.x, lp.n, lp.off_s, lp.off_e, lp.cost, lp.scale, lp.u_max_N)
+        x = np.empty(self.lp.n_var)
+        t0 = time.perf_counter()
+        code, own_s, iterations, summary = fuel_fused.lp_step(self._row, x0, d, x)
+        call_ms = 1e3 * (time.perf_counter() - t0)
+        status = _STATUS.get(code, 1)
+        res = HotResult(status, x if status == 0 else None, status_message(code), 1e3 * own_s, call_ms, iterations)
+        return res, (summary if status == 0 else None)

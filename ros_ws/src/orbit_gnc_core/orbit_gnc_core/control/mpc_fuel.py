@@ -44,6 +44,23 @@ from .fuel_lp import FuelLp
 from .hot_lp import HotLp
 from .output import ControlOutput
 
+_ZERO3 = np.zeros(3)
+_F64 = np.dtype(np.float64)
+
+
+def _vector(v, n: int) -> np.ndarray:
+    """``v`` as a float64 (n,) array: itself when it is one (the per-step case), else converted."""
+    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (n,) and v.flags.c_contiguous:
+        return v
+    return np.ascontiguousarray(v, dtype=np.float64).reshape(n)
+
+
+def _finite(v) -> bool:
+    """Every entry of the small vector ``v`` finite. Its sum is finite when they are, unless it
+    overflows (entries near 1e308): then each entry decides. 0.2 us, numpy's all(isfinite) 1.1."""
+    values = v.tolist()
+    return math.isfinite(sum(values)) or all(math.isfinite(e) for e in values)
+
 
 class FuelMpcController:
     """Minimum-fuel MPC with a deadline (see the module docstring).
@@ -150,66 +167,57 @@ class FuelMpcController:
 
     # -- the solver ---------------------------------------------------------------
     def _solve(self, n, x, d):
-        """(FuelLp, solution or None, solver status, HotResult)."""
+        """(FuelLp, solution or None, solver status, HotResult, plan_summary or None)."""
         hot = self._soft_model(n)
         self.stats['solves'] += 1
-        res = hot.solve(x, d)
+        res, summary = hot.solve_summary(x, d)
         ok = res.status == 0
-        return hot.lp, (res.x if ok else None), ('optimal' if ok else res.message), res
-
-    def _misses(self, miss) -> bool:
-        pos, vel = miss
-        return max(pos, vel * self.model.dt_s) > self.replan_miss_m
+        return hot.lp, (res.x if ok else None), ('optimal' if ok else res.message), res, summary
 
     # -- each step ----------------------------------------------------------------
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
         """The next thrust [N] from the measured Hill state (m, m/s) at time ``t_s`` [s]."""
         t0 = time.perf_counter()
-        x = np.asarray(x_hill, dtype=float).reshape(6)
-        if not np.all(np.isfinite(x)):
+        x = _vector(x_hill, 6)
+        if not _finite(x):
             return self._fallback(t0, 'non_finite_state', {})
-        d = np.zeros(3)
+        d = _ZERO3
         if self.feedforward and a_dist_hill is not None:
-            a = np.asarray(a_dist_hill, dtype=float).reshape(3)
-            if np.all(np.isfinite(a)):
+            a = _vector(a_dist_hill, 3)
+            if _finite(a):
                 d = a
-        info = {'replanned': False}
-        if self.deadline_s is None:
-            info['min_steps'] = self._plan(t_s, x, d)
-            info['replanned'] = True
-        elif self.approach:
+        replanned = self.deadline_s is None
+        min_steps = self._plan(t_s, x, d) if replanned else None
+        if self.approach and not replanned:
             self.deadline_s = t_s + self.horizon * self.model.dt_s   # out of reach: the horizon recedes
         n = self._steps(t_s)
-        lp, sol, status, res = self._solve(n, x, d)
-        solves = [res]
-        miss = lp.terminal_miss(sol) if sol is not None else None
+        lp, sol, status, res, summary = self._solve(n, x, d)
+        own_ms, call_ms, iterations = res.own_ms, res.run_call_ms, res.iterations
         # A plan again when the terminal condition is missed (pushed off the plan), or, while
         # approaching, as soon as it is met (the origin came within reach of the horizon).
-        if sol is not None and not info['replanned'] and self._misses(miss) != self.approach:
-            info['min_steps'] = self._plan(t_s, x, d)
-            info['replanned'] = True
+        if (sol is not None and not replanned
+                and (max(summary[3], summary[4] * self.model.dt_s) > self.replan_miss_m) != self.approach):
+            min_steps, replanned = self._plan(t_s, x, d), True
             n = self._steps(t_s)
-            lp, sol, status, res = self._solve(n, x, d)
-            solves.append(res)
-            miss = lp.terminal_miss(sol) if sol is not None else None
-        info.update({'solver_status': status, 'horizon_steps': n,
-                     'solver_time_ms': math.fsum(r.run_call_ms for r in solves),    # run() calls, wall
-                     'highs_run_time_ms': math.fsum(r.own_ms for r in solves),      # HiGHS's own clock
-                     'simplex_iterations': sum(r.iterations for r in solves),
-                     # solves answered from the last optimal basis, HiGHS not called (hot_lp)
-                     'basis_solves': sum(r.from_basis for r in solves),
-                     'deadline_s': self.deadline_s,
-                     'mode': 'approach' if self.approach else
-                     ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')})
-        u = lp.first_thrust_N(sol) if sol is not None else None
-        if u is None or not (math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2])):
+            lp, sol, status, res, summary = self._solve(n, x, d)
+            own_ms, call_ms = own_ms + res.own_ms, call_ms + res.run_call_ms
+            iterations += res.iterations
+        info = {'replanned': replanned, 'solver_status': status, 'horizon_steps': n,
+                # the calls into HiGHS, wall, and HiGHS's own clock over them [ms]
+                'solver_time_ms': call_ms, 'highs_run_time_ms': own_ms, 'simplex_iterations': iterations,
+                'deadline_s': self.deadline_s,
+                'mode': 'approach' if self.approach else ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')}
+        if replanned:
+            info['min_steps'] = min_steps
+        # the summary's thrust is clipped to the limits when finite (fuel_fused.plan_summary);
+        # three bounded values sum to a finite number exactly when each is finite
+        if summary is None or not math.isfinite(summary[0] + summary[1] + summary[2]):
             return self._fallback(t0, 'solver_failed', info)
-        info.update({'max_slack_m': lp.max_slack_m(sol), 'terminal_miss_m': miss[0], 'terminal_miss_m_s': miss[1],
-                     'planned_delta_v_m_s': lp.delta_v_m_s(sol)})
+        u0, u1, u2, info['terminal_miss_m'], info['terminal_miss_m_s'], info['max_slack_m'], \
+            info['planned_delta_v_m_s'] = summary
         self._last = (lp, sol)
-        u = np.minimum(np.maximum(u, -self.u_max_N), self.u_max_N)
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
-        return ControlOutput(u, 'ok', info)
+        return ControlOutput(np.array((u0, u1, u2)), 'ok', info)
 
     def _fallback(self, t0, reason, info):
         self.stats['fallbacks'] += 1

@@ -4,9 +4,7 @@ At Np = 10 OSQP solves the hard QP in about 12 us; the same step through Python 
 (numpy products, the C API through ctypes, the clipping kernel, each a few microseconds)
 took 40 us (``docs/leo_mpc_overhead.md``). Here one numba function does the whole step and
 calls OSQP's C API itself: ``osqp_update_data_vec``, ``osqp_warm_start`` and ``osqp_solve``
-at the addresses :mod:`.osqp_capi` resolved, through :func:`_call1`/``_call3``/``_call4``
-(numba's public ``intrinsic``: an indirect call to a runtime address, so the function
-stays cacheable across processes, unlike a ctypes function pointer baked in as a constant).
+at the addresses :mod:`.osqp_capi` resolved, through :mod:`.ccall`'s indirect calls.
 
 The arithmetic is the uncompiled path's, in the same order: :func:`matvec` for the two
 products (the Python path calls the same kernel), :func:`mpc_kernels.load_state`,
@@ -18,10 +16,9 @@ from __future__ import annotations
 import ctypes
 
 import numpy as np
-from llvmlite import ir
-from numba import carray, njit, types
-from numba.extending import intrinsic
+from numba import carray, njit
 
+from .ccall import call1 as _call1, call3 as _call3, call4 as _call4, f64_ptr as _f64_ptr, i32_ptr as _i32_ptr
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 
 # codes of hard_step
@@ -30,54 +27,6 @@ STEP_NOT_FINITE = 1      # the state is not finite (nothing was solved)
 STEP_REJECTED = 2        # OSQP's status not accepted, or a non-finite solution: the caller falls back
 OSQP_SOLVED, OSQP_SOLVED_INACCURATE = 1, 2     # osqp_status_type (osqp.ext_builtin)
 ACTIVE_TOL = 1e-7        # |y| above this: an active constraint (as the Python path counts)
-
-_I64 = ir.IntType(64)
-_I32 = ir.IntType(32)
-
-
-def _indirect(n_args):
-    """An intrinsic calling an ``int f(void*, ...)`` at a runtime address with ``n_args`` pointers."""
-    def typer(typingctx, addr, *args):
-        sig = types.int32(types.intp, *([types.intp] * n_args))
-
-        def codegen(context, builder, signature, llargs):
-            fnty = ir.FunctionType(_I32, [_I64] * n_args)
-            fn = builder.inttoptr(llargs[0], fnty.as_pointer())
-            return builder.call(fn, list(llargs[1:]))
-        return sig, codegen
-    return typer
-
-
-@intrinsic
-def _call1(typingctx, addr, a0):
-    return _indirect(1)(typingctx, addr, a0)
-
-
-@intrinsic
-def _call3(typingctx, addr, a0, a1, a2):
-    return _indirect(3)(typingctx, addr, a0, a1, a2)
-
-
-@intrinsic
-def _call4(typingctx, addr, a0, a1, a2, a3):
-    return _indirect(4)(typingctx, addr, a0, a1, a2, a3)
-
-
-@intrinsic
-def _f64_ptr(typingctx, addr):
-    """The float64 pointer at the address ``addr`` (an int): numba.carray's argument."""
-    def codegen(context, builder, signature, llargs):
-        return builder.inttoptr(llargs[0], ir.DoubleType().as_pointer())
-    return types.CPointer(types.float64)(types.intp), codegen
-
-
-@intrinsic
-def _i32_ptr(typingctx, addr):
-    """The int32 pointer at the address ``addr`` (an int)."""
-    def codegen(context, builder, signature, llargs):
-        return builder.inttoptr(llargs[0], _I32.as_pointer())
-    return types.CPointer(types.int32)(types.intp), codegen
-
 
 # Entries of the step row (one int64 array, :func:`step_row`): the hard step takes the row
 # and the step's arrays, 7 arguments where it took 22; numba's dispatch unboxes each
