@@ -86,8 +86,7 @@ def test_the_c_api_and_highspy_give_the_same_points_bit_for_bit(monkeypatch):
 
 def test_a_failed_c_api_check_falls_back_to_highspy_and_says_why(monkeypatch):
     monkeypatch.setattr(highs_capi, '_check_version', lambda lib: 'HiGHS 0.0.0 (a test)')
-    monkeypatch.setattr(highs_capi, '_REASON', [])
-    highs_capi.library.cache_clear()
+    highs_capi._CHECKED.reset()
     try:
         assert highs_capi.library() is None
         assert highs_capi.c_api_unavailable() == 'HiGHS 0.0.0 (a test)'
@@ -96,7 +95,9 @@ def test_a_failed_c_api_check_falls_back_to_highspy_and_says_why(monkeypatch):
         res, summary = hot.solve_summary(START, np.zeros(3))
         assert hot.interface == 'python' and res.status == 0 and summary is not None
     finally:
-        highs_capi.library.cache_clear()
+        monkeypatch.undo()
+        highs_capi._CHECKED.reset()
+        assert highs_capi.library() is not None
 
 
 def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch):

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .checked_library import CheckedLibrary
+
 HighsInt = ctypes.c_int32            # checked: Highs_getSizeofHighsInt() == 4
 MODEL_STATUS_OPTIMAL = 7             # kHighsModelStatusOptimal (checked against highspy)
 MODEL_STATUS_INFEASIBLE = 8          # kHighsModelStatusInfeasible
@@ -183,23 +185,21 @@ def _check_solve(lib: _Lib) -> str | None:
     return None
 
 
-_REASON: list = []
+def _load():
+    lib = _Lib(str(_library_path()))
+    why = _check_version(lib) or _check_solve(lib)
+    return (None, why) if why is not None else (lib, None)
 
 
-@functools.lru_cache(maxsize=1)
+_CHECKED = CheckedLibrary(_load, (ImportError, OSError, AttributeError, RuntimeError, ValueError,
+                                  metadata.PackageNotFoundError))
+
+
 def library():
     """The checked C API (a ``_Lib``), or None (then :func:`c_api_unavailable` says why)."""
-    try:
-        lib = _Lib(str(_library_path()))
-        why = _check_version(lib) or _check_solve(lib)
-    except (ImportError, OSError, AttributeError, RuntimeError, ValueError, metadata.PackageNotFoundError) as exc:
-        why = f'{type(exc).__name__}: {exc}'
-    if why is not None:
-        _REASON.append(why)
-        return None
-    return lib
+    return _CHECKED.get()
 
 
 def c_api_unavailable() -> str | None:
     """Why the C API is not used (None when it is, or before :func:`library` was first asked)."""
-    return _REASON[0] if _REASON else None
+    return _CHECKED.unavailable()

@@ -23,6 +23,8 @@ import functools
 
 import numpy as np
 
+from .checked_library import CheckedLibrary
+
 _int = ctypes.c_int          # OSQPInt without OSQP_USE_LONG (checked: ext.OSQP_USE_LONG == 0)
 _float = ctypes.c_double     # OSQPFloat without OSQP_USE_FLOAT
 _pf = ctypes.POINTER(_float)
@@ -265,24 +267,21 @@ def _check_solve(lib: _Lib) -> str | None:
     return None
 
 
-_REASON: list = []
+def _load():
+    import osqp.ext_builtin as ext
+    lib = _Lib(ext.__file__)
+    why = _check_mirror(lib, ext) or _check_solve(lib)
+    return (None, why) if why is not None else (lib, None)
 
 
-@functools.lru_cache(maxsize=1)
+_CHECKED = CheckedLibrary(_load, (ImportError, OSError, AttributeError, RuntimeError, ValueError))
+
+
 def c_api():
     """The checked C API (a ``_Lib``), or None (then :func:`c_api_unavailable` says why)."""
-    try:
-        import osqp.ext_builtin as ext
-        lib = _Lib(ext.__file__)
-        why = _check_mirror(lib, ext) or _check_solve(lib)
-    except (ImportError, OSError, AttributeError, RuntimeError, ValueError) as exc:
-        why = f'{type(exc).__name__}: {exc}'
-    if why is not None:
-        _REASON.append(why)
-        return None
-    return lib
+    return _CHECKED.get()
 
 
 def c_api_unavailable() -> str | None:
     """Why the C API is not used (None when it is, or before :func:`c_api` was first asked)."""
-    return _REASON[0] if _REASON else None
+    return _CHECKED.unavailable()
