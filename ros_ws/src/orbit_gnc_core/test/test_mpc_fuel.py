@@ -188,6 +188,7 @@ def test_at_the_origin_it_holds_with_a_short_plan():
     c = _ctrl()
     out = c.command(0.0, np.zeros(6), [0.0, 0.0, 1e-6])
     assert out.status == 'ok' and out.info['horizon_steps'] == 10 and out.info['min_steps'] == 1
+    assert out.info['highs_interface'] == 'c_api'     # the step compiled whole (hot_lp.interface)
     # at most |d| T, the cost of cancelling d (u = -m d) for the 10 steps; the CW dynamics help a little
     assert 0.9 * 1e-6 * 600.0 < out.info['planned_delta_v_m_s'] <= 1e-6 * 600.0 * (1 + 1e-9)
     assert np.max(np.abs(out.u_hill_N)) <= 1e-3

@@ -41,7 +41,7 @@ import numpy as np
 from ..validation import ParameterError, require_bounds, require_int_range, require_positive, require_vector
 from .cw_model import DiscreteCW
 from .fuel_lp import FuelLp
-from .hot_lp import HotLp
+from .hot_lp import HotLp, interface
 from .output import ControlOutput
 
 _ZERO3 = np.zeros(3)
@@ -115,6 +115,8 @@ class FuelMpcController:
         self.approach = False      # no plan can null the state within the horizon: approach it
         self._last = None          # (FuelLp, solution) of the last accepted plan
         self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0}
+        # 'c_api' (the step compiled whole, fuel_fused) or 'python' (highspy): on /diagnostics
+        self.highs_interface = interface()
 
     # -- the LPs, built once per horizon length -------------------------------
     def lp_for(self, n: int) -> FuelLp:
@@ -205,7 +207,7 @@ class FuelMpcController:
         info = {'replanned': replanned, 'solver_status': status, 'horizon_steps': n,
                 # the calls into HiGHS, wall, and HiGHS's own clock over them [ms]
                 'solver_time_ms': call_ms, 'highs_run_time_ms': own_ms, 'simplex_iterations': iterations,
-                'deadline_s': self.deadline_s,
+                'deadline_s': self.deadline_s, 'highs_interface': self.highs_interface,
                 'mode': 'approach' if self.approach else ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')}
         if replanned:
             info['min_steps'] = min_steps
