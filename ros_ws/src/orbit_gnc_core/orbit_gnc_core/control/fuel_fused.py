@@ -20,6 +20,7 @@ import numpy as np
 from numba import carray, njit
 
 from .ccall import call1, call1_f64, call3, call5, call_piipp, f64_ptr, i32_ptr
+from .highs_capi import MODEL_STATUS_OPTIMAL
 
 # Entries of the step row (one int64 array, :func:`step_row`).
 R_SET_ROWS, R_RUN, R_STATUS, R_SOLUTION, R_RUN_TIME, R_INT_INFO = 0, 1, 2, 3, 4, 5   # C functions
@@ -86,7 +87,7 @@ def lp_step(row, x0, d, x_out):
     """One hot solve of the soft LP from state ``x0`` [m, m/s] and disturbance ``d`` [m/s^2].
 
     Returns (model_status, HiGHS's own time [s], simplex iterations, and, when the status is
-    optimal (7), :func:`plan_summary`'s tuple of seven values, else zeros). ``x_out`` (n_var,) receives
+    optimal, :func:`plan_summary`'s tuple of seven values, else zeros). ``x_out`` (n_var,) receives
     the solution when optimal.
     """
     n, n_var = row[R_N], row[R_N_VAR]
@@ -101,7 +102,7 @@ def lp_step(row, x0, d, x_out):
     status = call1(row[R_STATUS], h)
     call3(row[R_INT_INFO], h, row[R_ITER_NAME], row[R_ITER_OUT])
     iters = carray(i32_ptr(row[R_ITER_OUT]), (1,))[0]
-    if status != 7:
+    if status != MODEL_STATUS_OPTIMAL:
         return status, own_s, iters, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     call5(row[R_SOLUTION], h, x_out.ctypes.data, 0, 0, 0)
     return status, own_s, iters, plan_summary(

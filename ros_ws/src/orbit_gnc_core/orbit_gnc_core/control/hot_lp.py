@@ -109,8 +109,6 @@ class _HighspyLp:
     """The LP in a ``highspy.Highs`` (the fallback when the C API is not used; the same methods as
     :class:`~.highs_capi.CApiLp`)."""
 
-    handle = None
-
     def __init__(self, cost, a, col_lo, col_hi, row_lo, row_hi):
         self._h = quiet_highs()
         self._h.passModel(highs_model(cost, a, col_lo, col_hi, row_lo, row_hi))
