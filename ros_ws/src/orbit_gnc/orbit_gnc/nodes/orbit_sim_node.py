@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from orbit_gnc.bag.io.errors import BagError
 from orbit_gnc.ros import diagnostics as diag
 from orbit_gnc.ros import wire
-from orbit_gnc.ros.authority import PENDING, REFUSED, CommandAuthority, NodeWatch
+from orbit_gnc.ros.authority import PENDING, REFUSED, CommandAuthority, HeldCommands, NodeWatch
 from orbit_gnc.ros.composition import composed_recorder
 from orbit_gnc.ros.conversions import seconds_to_ns
 from orbit_gnc.ros.flow import FlowControl, FlowPublisher
@@ -81,7 +81,7 @@ class OrbitSimNode(Node):
                               (ns or '/')) for c, v in self.vehicle_of.items()}
         self.authority = CommandAuthority(self, {
             c: (v.subs[c].topic_name, v.subs[c], *self.source_of[c]) for c, v in self.vehicle_of.items()})
-        self.deferred: dict = {}   # controller -> command held while its writer is not yet named
+        self.deferred = HeldCommands()   # commands held, in order, while their writer is not yet named
         self.watch = NodeWatch(self, list(set(self.source_of.values())) + [(p['record_node'], ns or '/')])
         self.record = PlantRecord(p['result_path'], self.vehicles, self._now)
         self.run_state = 'running'
@@ -248,8 +248,8 @@ class OrbitSimNode(Node):
     def _judge_deferred(self) -> None:
         """Offer or refuse the commands held while their topic had a writer not yet named."""
         self.gate.pending = set(self.authority.pending())
-        for name in [n for n in self.deferred if n not in self.gate.pending]:
-            self._on_command(name, self.deferred.pop(name))
+        for name, sample in self.deferred.release(self.gate.pending):   # each, in the order it came
+            self._on_command(name, sample)
 
     def _on_command(self, name: str, sample) -> None:
         if self.done_future.done():
@@ -258,7 +258,8 @@ class OrbitSimNode(Node):
         chk = self.checkers[name]
         verdict = self.authority.judge(name)
         if verdict == PENDING:   # a writer not yet named: judged once it is (_judge_deferred)
-            self.deferred[name] = sample
+            if self.deferred.hold(name, sample):   # the oldest held one made room
+                chk.reject('held_overflow')
             self.gate.pending.add(name)
             self.authority.held += 1
             return

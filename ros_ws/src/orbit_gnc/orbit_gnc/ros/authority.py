@@ -18,10 +18,14 @@ cannot separate.
 A writer DDS has matched before the graph knows its node's name (rmw's
 ``_NODE_NAME_UNKNOWN_``, for a fraction of a second after a node starts: a
 respawned controller, typically) is neither: the topic is ``pending``. Its
-commands are held, not judged: the latest one is kept and offered once the
-writer is named as the expected node, or counted as refused if it turns out
-to be another. Refusing them outright coasted up to 3,400 of 10,000 steps of
-a respawned run (measured, issue 9).
+commands are held, not judged: kept in order (:class:`HeldCommands`, up to 64 per
+controller, beyond which the oldest is counted as ``rejected_held_overflow``)
+and each judged in turn once the writer is named, as the expected node's
+(checked, counted, offered) or as refused if it turns out to be another.
+Refusing them outright coasted up to 3,400 of 10,000 steps of a respawned run
+(measured, issue 9). Keeping only the latest left the others uncounted: a NaN
+command held behind a valid one was never rejected (found in
+``test_nodes_plant.py``, 2026-12-24).
 
 Node watch. The expected nodes (the command sources, the recorder) are
 looked up in the graph every ``period_s``; one that disappears is reported
@@ -33,6 +37,41 @@ import time
 
 TRUSTED, PENDING, REFUSED = 'trusted', 'pending', 'refused'
 UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'   # rmw's placeholder before the node is discovered
+
+
+class HeldCommands:
+    """Commands held per controller while their topic is PENDING, in arrival order.
+
+    Examples
+    --------
+    >>> held = HeldCommands(max_per_controller=2)
+    >>> [held.hold('mpc', k) for k in range(3)]     # True: the oldest was dropped to make room
+    [False, False, True]
+    >>> list(held.release(pending={'attitude'}))
+    [('mpc', 1), ('mpc', 2)]
+    >>> list(held.release(pending=set()))
+    []
+    """
+
+    def __init__(self, max_per_controller: int = 64):
+        self.max_per_controller = int(max_per_controller)
+        self._held: dict[str, list] = {}
+
+    def hold(self, name: str, sample) -> bool:
+        """Keep ``sample`` for controller ``name``; True if the oldest held one was dropped."""
+        held = self._held.setdefault(name, [])
+        dropped = len(held) >= self.max_per_controller
+        if dropped:
+            held.pop(0)
+        held.append(sample)
+        return dropped
+
+    def release(self, pending):
+        """(name, sample) of every held command whose controller is not in ``pending``, oldest
+        first per controller; they are no longer held."""
+        for name in [n for n in self._held if n not in pending]:
+            for sample in self._held.pop(name):
+                yield name, sample
 
 
 class CommandAuthority:
