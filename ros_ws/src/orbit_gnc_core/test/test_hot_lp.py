@@ -116,3 +116,53 @@ def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch):
     assert np.array_equal(runs['c_api'].blocks['u_hill_N'], runs['python'].blocks['u_hill_N'])
     assert metrics['c_api']['settle_time_s'] == metrics['python']['settle_time_s'] == 3060.0
     assert metrics['c_api']['delta_v_m_s'] == metrics['python']['delta_v_m_s']
+
+
+def test_a_countdown_step_starts_from_the_last_plan_one_step_on():
+    """The plan of N + 1 steps, flown one step, is a plan of N steps: the shorter LP started from
+    the longer one's basis moved one step on reaches the cold solve's optimum in a few simplex
+    iterations, where the cold solve takes many."""
+    long_lp = FuelLp(MODEL, [0.2] * 3, 51, [0.0, None, None], [5000.0] * 3, soft=True)
+    short_lp = FuelLp(MODEL, [0.2] * 3, 50, [0.0, None, None], [5000.0] * 3, soft=True)
+    long_hot, warm, cold = HotLp(long_lp), HotLp(short_lp), HotLp(short_lp)
+    first = long_hot.solve(START)
+    assert first.status == 0 and first.iterations > 50
+    x1 = long_lp.states(first.x)[0]               # where the plan's first step leads
+    assert warm.start_from(long_hot)
+    r_warm, r_cold = warm.solve(x1), cold.solve(x1)
+    assert r_warm.status == r_cold.status == 0
+    assert r_warm.iterations <= 5 < 50 < r_cold.iterations, (r_warm.iterations, r_cold.iterations)
+    f_warm, f_cold = short_lp.cost @ r_warm.x, short_lp.cost @ r_cold.x
+    assert abs(f_warm - f_cold) <= 1e-9 * f_cold
+    # not one step longer (or not solved yet): nothing to start from
+    assert not cold.start_from(HotLp(long_lp)) and not long_hot.start_from(warm)
+
+
+def test_the_fuel_mpc_counts_down_from_its_last_plan(monkeypatch):
+    """leo_mpc_fuel's manoeuvre (N = 52 down to 1, flown on its own model): each step after the
+    first starts from the last plan one step on, and the countdown takes a fraction of the
+    simplex iterations of cold starts, for the same plans' cost."""
+    from orbit_gnc_core.control.factory import make_position_controller
+    from orbit_gnc_core.scenario import load_scenario
+
+    def countdown():
+        ctrl = make_position_controller(load_scenario('leo_mpc_fuel'), 'mpc_fuel')
+        x = np.array([1000.0, 1000.0, 1000.0, 0.0, 0.0, 0.0])
+        steps = []
+        for k in range(52):
+            out = ctrl.command(60.0 * k, x)
+            steps.append((out.info['horizon_steps'], out.info['simplex_iterations'],
+                          out.info['planned_delta_v_m_s']))
+            x = ctrl.model.A @ x + ctrl.model.B @ out.u_hill_N     # the model itself: the plan holds
+        return ctrl, steps
+
+    ctrl, warm = countdown()
+    monkeypatch.setattr(HotLp, 'start_from', lambda self, prev: False)
+    cold_ctrl, cold = countdown()
+    assert [n for n, _, _ in warm] == [n for n, _, _ in cold] == list(range(52, 0, -1))
+    assert ctrl.stats['shifted_starts'] == 51 and cold_ctrl.stats['shifted_starts'] == 0
+    it_warm, it_cold = sum(it for _, it, _ in warm[1:]), sum(it for _, it, _ in cold[1:])
+    assert it_warm * 4 < it_cold, (it_warm, it_cold)
+    print(f"countdown simplex iterations: {it_warm} from the shifted bases, {it_cold} cold")
+    for (_, _, dv_w), (_, _, dv_c) in zip(warm, cold):     # the same optimum (the vertex may differ)
+        assert abs(dv_w - dv_c) <= 1e-6 * max(dv_c, 1e-3)

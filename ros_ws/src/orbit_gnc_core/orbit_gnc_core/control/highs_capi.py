@@ -31,6 +31,8 @@ MODEL_STATUS_OPTIMAL = 7             # kHighsModelStatusOptimal (checked against
 MODEL_STATUS_INFEASIBLE = 8          # kHighsModelStatusInfeasible
 MATRIX_COLWISE = 1                   # kHighsMatrixFormatColwise
 SENSE_MINIMIZE = 1                   # kHighsObjSenseMinimize
+BASIS_STATUS_LOWER = 0               # kHighsBasisStatusLower
+BASIS_STATUS_BASIC = 1               # kHighsBasisStatusBasic
 ITERATIONS_INFO = b'simplex_iteration_count\0'
 
 
@@ -55,6 +57,8 @@ class _Lib:
         self.get_solution = _fn(lib.Highs_getSolution, hi, [vp, pd, pd, pd, pd])
         self.get_run_time = _fn(lib.Highs_getRunTime, dbl, [vp])
         self.get_int_info = _fn(lib.Highs_getIntInfoValue, hi, [vp, ctypes.c_char_p, pi])
+        self.get_basis = _fn(lib.Highs_getBasis, hi, [vp, pi, pi])
+        self.set_basis = _fn(lib.Highs_setBasis, hi, [vp, pi, pi])
 
     def address(self, name: str) -> int:
         """The address of the typed function ``name`` (for compiled callers)."""
@@ -124,6 +128,18 @@ class CApiLp:
         self._lib.get_int_info(self.handle, ITERATIONS_INFO, self._iters.ctypes.data)
         return int(self._iters[0])
 
+    def basis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(column statuses, row statuses) of the last basis (``kHighsBasisStatus*`` codes)."""
+        cols, rows = np.empty(self.n_col, dtype=np.int32), np.empty(self.n_row, dtype=np.int32)
+        if self._lib.get_basis(self.handle, cols.ctypes.data, rows.ctypes.data) < 0:
+            raise RuntimeError('Highs_getBasis failed')
+        return cols, rows
+
+    def set_basis(self, cols: np.ndarray, rows: np.ndarray) -> bool:
+        """Start the next solve from this basis; False if HiGHS refuses it."""
+        cols, rows = np.ascontiguousarray(cols, dtype=np.int32), np.ascontiguousarray(rows, dtype=np.int32)
+        return self._lib.set_basis(self.handle, cols.ctypes.data, rows.ctypes.data) >= 0
+
     def __del__(self):
         handle = getattr(self, 'handle', None)
         if handle:
@@ -148,7 +164,9 @@ def _check_version(lib: _Lib) -> str | None:
         return f'HighsInt has {lib.sizeof_highs_int(None)} bytes, this mirror {ctypes.sizeof(HighsInt)}'
     import highspy
     codes = {MODEL_STATUS_OPTIMAL: highspy.HighsModelStatus.kOptimal,
-             MODEL_STATUS_INFEASIBLE: highspy.HighsModelStatus.kInfeasible}
+             MODEL_STATUS_INFEASIBLE: highspy.HighsModelStatus.kInfeasible,
+             BASIS_STATUS_BASIC: highspy.HighsBasisStatus.kBasic,
+             BASIS_STATUS_LOWER: highspy.HighsBasisStatus.kLower}
     for code, status in codes.items():
         if int(status) != code:
             return f'highspy {status} is {int(status)}, this mirror {code}'

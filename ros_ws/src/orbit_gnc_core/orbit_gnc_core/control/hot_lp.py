@@ -135,6 +135,18 @@ class _HighspyLp:
     def iterations(self) -> int:
         return int(self._h.getInfoValue('simplex_iteration_count')[1])
 
+    def basis(self):
+        b = self._h.getBasis()
+        return (np.array([int(v) for v in b.col_status], dtype=np.int32),
+                np.array([int(v) for v in b.row_status], dtype=np.int32))
+
+    def set_basis(self, cols, rows) -> bool:
+        b = highspy.HighsBasis()
+        b.col_status = [highspy.HighsBasisStatus(int(v)) for v in cols]
+        b.row_status = [highspy.HighsBasisStatus(int(v)) for v in rows]
+        b.valid = True
+        return self._h.setBasis(b) != highspy.HighsStatus.kError
+
 
 def interface() -> str:
     """'c_api' (HiGHS's C API, :mod:`.highs_capi`, the fuel MPC's step compiled whole:
@@ -149,6 +161,35 @@ def interface() -> str:
 def status_message(code: int) -> str:
     """HiGHS's text for the model status ``code`` ('Optimal', 'Infeasible', ...)."""
     return quiet_highs().modelStatusToString(highspy.HighsModelStatus(code))
+
+
+def shifted_basis(lp, prev, cols, rows):
+    """``prev``'s basis (HiGHS's column and row statuses) moved one step on, as a basis of ``lp``;
+    None unless ``prev`` is ``lp`` one step longer (the same model, form and sides).
+
+    The first step's columns (w+_0, w-_0, z_1, its slacks) and rows (its dynamics and bound rows)
+    are left out. A basis needs one basic variable per row, and the first step may have held one
+    or two more basic columns than rows (a first move off its bounds). Then that many rows'
+    logicals are made basic, the last steps' first. With one too few, the last basic moves are
+    set to their lower bound. HiGHS replaces any column that leaves the basis matrix singular.
+    """
+    m, n = prev.n, lp.n
+    if not (lp.soft and prev.soft and m == n + 1 and prev.model is lp.model and prev.sides == lp.sides
+            and np.array_equal(prev.u_max_N, lp.u_max_N)):
+        return None
+    ns = len(prev.sides)
+    c = np.concatenate((cols[3:3 * m], cols[3 * m + 3:6 * m], cols[prev.off_z + 6:prev.off_s],
+                        cols[prev.off_s + ns:prev.off_e], cols[prev.off_e:]))
+    r = np.concatenate((rows[6:6 * m], rows[6 * m:6 * m + 6], rows[6 * m + 6 + ns:]))
+    if c.size != lp.n_var or r.size != lp.row_lo.size:
+        return None
+    basic = highs_capi.BASIS_STATUS_BASIC
+    deficit = r.size - int(np.count_nonzero(c == basic) + np.count_nonzero(r == basic))
+    if deficit > 0:
+        r[np.flatnonzero(r != basic)[::-1][:deficit]] = basic
+    elif deficit < 0:
+        c[np.flatnonzero(c[:6 * n] == basic)[::-1][:-deficit]] = highs_capi.BASIS_STATUS_LOWER
+    return c, r
 
 
 class HotLp:
@@ -174,6 +215,7 @@ class HotLp:
         lib = highs_capi.library() if self.interface == 'c_api' else None
         self._lp = highs_capi.CApiLp(lib, *args) if lib is not None else _HighspyLp(*args)
         self._rhs = np.empty(6 * lp.n)
+        self.optimal = False      # the last solve was optimal (its basis is one to start from)
         self._row = self._keep = None
         if lib is not None and lp.soft and not feasibility:
             self._iter_out = np.zeros(1, dtype=np.int32)
@@ -192,7 +234,20 @@ class HotLp:
         code = hl.model_status()
         status = _STATUS.get(code, 1)
         x = hl.solution() if status == 0 else None
+        self.optimal = status == 0
         return HotResult(status, x, status_message(code), own_ms, call_ms, hl.iterations())
+
+    def start_from(self, prev: 'HotLp') -> bool:
+        """Start the next solve from ``prev``'s last basis moved one step on, when ``prev`` holds
+        the same LP one step longer (the manoeuvre's countdown: N + 1, then N). The plan of N + 1
+        steps, flown one step, is a plan of N steps: its basis, less the first step's columns and
+        rows, is a basis of the shorter LP, and HiGHS starts there instead of from scratch
+        (measured: 0 simplex iterations, not 138, at N = 50; docs/leo_frontier.md). False, and
+        the next solve starts as before, when it does not apply or HiGHS refuses the basis."""
+        if not prev.optimal:
+            return False
+        shifted = shifted_basis(self.lp, prev.lp, *prev._lp.basis())
+        return shifted is not None and self._lp.set_basis(*shifted)
 
     def solve_summary(self, x0, d) -> tuple[HotResult, tuple | None]:
         """:meth:`solve` of the soft LP from ``x0`` (6,) and ``d`` (3,) (float64 arrays), and
@@ -209,5 +264,6 @@ class HotLp:
         code, own_s, iterations, summary = fuel_fused.lp_step(self._row, x0, d, x)
         call_ms = 1e3 * (time.perf_counter() - t0)
         status = _STATUS.get(code, 1)
+        self.optimal = status == 0
         res = HotResult(status, x if status == 0 else None, status_message(code), 1e3 * own_s, call_ms, iterations)
         return res, (summary if status == 0 else None)

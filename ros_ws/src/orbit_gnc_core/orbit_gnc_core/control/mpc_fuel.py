@@ -114,7 +114,8 @@ class FuelMpcController:
         self.deadline_s = None
         self.approach = False      # no plan can null the state within the horizon: approach it
         self._last = None          # (FuelLp, solution) of the last accepted plan
-        self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0}
+        self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0, 'shifted_starts': 0}
+        self._last_hot = None      # the model of the last solve (its basis starts the next size)
         # 'c_api' (the step compiled whole, fuel_fused) or 'python' (highspy): on /diagnostics
         self.highs_interface = interface()
 
@@ -171,6 +172,9 @@ class FuelMpcController:
     def _solve(self, n, x, d):
         """(FuelLp, solution or None, solver status, HotResult, plan_summary or None)."""
         hot = self._soft_model(n)
+        last, self._last_hot = self._last_hot, hot
+        if last is not None and last is not hot and last.lp.n == n + 1 and hot.start_from(last):
+            self.stats['shifted_starts'] += 1   # the countdown: the last plan, one step on
         self.stats['solves'] += 1
         res, summary = hot.solve_summary(x, d)
         ok = res.status == 0
@@ -241,3 +245,4 @@ class FuelMpcController:
         self.deadline_s = None
         self.approach = False
         self._last = None
+        self._last_hot = None
