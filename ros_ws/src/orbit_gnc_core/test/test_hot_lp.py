@@ -166,3 +166,56 @@ def test_the_fuel_mpc_counts_down_from_its_last_plan(monkeypatch):
     print(f"countdown simplex iterations: {it_warm} from the shifted bases, {it_cold} cold")
     for (_, _, dv_w), (_, _, dv_c) in zip(warm, cold):     # the same optimum (the vertex may differ)
         assert abs(dv_w - dv_c) <= 1e-6 * max(dv_c, 1e-3)
+
+
+def test_a_solve_that_hits_the_iteration_limit_is_solved_again_from_scratch_and_counted(monkeypatch):
+    """With an iteration limit of 1, a hot start that needs more stops at the limit; it is solved
+    once more from scratch (which stops at the limit too, here), and both the result and the fuel
+    MPC say so: the solve is marked restarted, the controller counts it and flies its fallback."""
+    from orbit_gnc_core.control import hot_lp
+
+    lp = FuelLp(MODEL, [0.2] * 3, 20, [0.0, None, None], [5000.0] * 3, soft=True)
+    monkeypatch.setattr(hot_lp, 'iteration_limit', lambda rows, cols: 1)
+    for name in ('c_api', 'python'):
+        monkeypatch.setenv('ORBIT_GNC_HIGHS_INTERFACE', name)
+        hot = HotLp(lp)
+        res, summary = hot.solve_summary(START, np.zeros(3))
+        assert res.restarted and res.status == 1 and summary is None, name
+        assert res.message == 'Iteration limit reached' and res.iterations >= 2
+    monkeypatch.delenv('ORBIT_GNC_HIGHS_INTERFACE')
+    from orbit_gnc_core.control.factory import make_position_controller
+    from orbit_gnc_core.scenario import load_scenario
+    ctrl = make_position_controller(load_scenario('leo_mpc_fuel'), 'mpc_fuel')
+    out = ctrl.command(0.0, START)
+    assert out.status == 'zero' and out.info['fallback_reason'] == 'solver_failed'
+    assert ctrl.stats['cold_restarts'] >= 1 and out.info['cold_restarts'] == ctrl.stats['cold_restarts']
+
+
+def test_the_eq17_all_bisection_stall_of_highs_1_15_is_restarted_and_plans_as_a_fresh_controller():
+    """mpc_fuel_eq17_all (every eq 17 bound priced), step 2: HiGHS 1.15.1 on one infeasible
+    bisection LP ran 6.9 million iterations (65 s). Now it stops at the limit, is solved from
+    scratch, and the plan is the one a fresh controller makes from the same state."""
+    from orbit_gnc_core.control.factory import make_position_controller
+    from orbit_gnc_core.experiments.leo_robustness import run_case
+    from orbit_gnc_core.scenario import load_scenario
+
+    mpc = load_scenario('leo')['controller']['mpc']
+    sc = load_scenario('leo_mpc_fuel', {'controller': {'mpc_fuel': {
+        'output_min_m': mpc['output_min_m'], 'output_max_m': mpc['output_max_m']}}})
+    ctrl = make_position_controller(sc, 'mpc_fuel')
+    tr = run_case(sc, ctrl, duration_s=180.0)
+    step = tr.info[2]
+    assert step['replanned'] and step['cold_restarts'] == ctrl.stats['cold_restarts']
+    assert ctrl.stats['cold_restarts'] >= 1          # HiGHS 1.15.1 (requirements.txt) stalls here
+    fresh = make_position_controller(sc, 'mpc_fuel')
+    from orbit_gnc_core.leo.disturbance import DisturbanceModel
+    from orbit_gnc_core.leo.plant import LeoPlant
+    p = LeoPlant.from_scenario(sc)
+    dist = DisturbanceModel(p.force_model)
+    for k in range(2):
+        p.step(tr.u_hill_N[k], 60.0)
+    x2 = p.relative_state_hill()
+    np.testing.assert_array_equal(x2, tr.x_hill[2])
+    r_ref, v_ref = p.reference_eci()
+    again = fresh.command(p.t_s, x2, dist.hill_accel(r_ref, v_ref, x2))
+    assert again.info['min_steps'] == step['min_steps'] and again.info['horizon_steps'] == step['horizon_steps']

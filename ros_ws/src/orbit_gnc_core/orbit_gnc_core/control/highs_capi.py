@@ -29,6 +29,7 @@ from .checked_library import CheckedLibrary
 HighsInt = ctypes.c_int32            # checked: Highs_getSizeofHighsInt() == 4
 MODEL_STATUS_OPTIMAL = 7             # kHighsModelStatusOptimal (checked against highspy)
 MODEL_STATUS_INFEASIBLE = 8          # kHighsModelStatusInfeasible
+MODEL_STATUS_ITERATION_LIMIT = 14    # kHighsModelStatusIterationLimit
 MATRIX_COLWISE = 1                   # kHighsMatrixFormatColwise
 SENSE_MINIMIZE = 1                   # kHighsObjSenseMinimize
 BASIS_STATUS_LOWER = 0               # kHighsBasisStatusLower
@@ -53,6 +54,7 @@ class _Lib:
         self.pass_lp = _fn(lib.Highs_passLp, hi, [vp, hi, hi, hi, hi, hi, dbl] + [pd] * 5 + [pi, pi, pd])
         self.change_rows_bounds_by_range = _fn(lib.Highs_changeRowsBoundsByRange, hi, [vp, hi, hi, pd, pd])
         self.run = _fn(lib.Highs_run, hi, [vp])
+        self.clear_solver = _fn(lib.Highs_clearSolver, hi, [vp])
         self.get_model_status = _fn(lib.Highs_getModelStatus, hi, [vp])
         self.get_solution = _fn(lib.Highs_getSolution, hi, [vp, pd, pd, pd, pd])
         self.get_run_time = _fn(lib.Highs_getRunTime, dbl, [vp])
@@ -77,13 +79,14 @@ class CApiLp:
     Infinite bounds may be passed as ``inf``: they are clipped to HiGHS's infinity.
     """
 
-    def __init__(self, lib: _Lib, cost, a, col_lo, col_hi, row_lo, row_hi):
+    def __init__(self, lib: _Lib, cost, a, col_lo, col_hi, row_lo, row_hi, iteration_limit: int):
         self._lib = lib
         self.handle = lib.create()
         if not self.handle:
             raise RuntimeError('Highs_create returned NULL')
         lib.set_bool_option(self.handle, b'output_flag', 0)
         lib.set_int_option(self.handle, b'threads', 1)
+        lib.set_int_option(self.handle, b'simplex_iteration_limit', int(iteration_limit))
         inf = lib.get_infinity(self.handle)
         a = a.tocsc()
         f64 = functools.partial(np.ascontiguousarray, dtype=np.float64)
@@ -112,6 +115,10 @@ class CApiLp:
     def model_status(self) -> int:
         """HiGHS's model status code (:data:`MODEL_STATUS_OPTIMAL`, ...)."""
         return self._lib.get_model_status(self.handle)
+
+    def clear_solver(self) -> None:
+        """Forget the basis and the solution: the next solve starts from scratch."""
+        self._lib.clear_solver(self.handle)
 
     def solution(self) -> np.ndarray:
         """The columns' values of the last solve (a new array)."""
@@ -165,6 +172,7 @@ def _check_version(lib: _Lib) -> str | None:
     import highspy
     codes = {MODEL_STATUS_OPTIMAL: highspy.HighsModelStatus.kOptimal,
              MODEL_STATUS_INFEASIBLE: highspy.HighsModelStatus.kInfeasible,
+             MODEL_STATUS_ITERATION_LIMIT: highspy.HighsModelStatus.kIterationLimit,
              BASIS_STATUS_BASIC: highspy.HighsBasisStatus.kBasic,
              BASIS_STATUS_LOWER: highspy.HighsBasisStatus.kLower}
     for code, status in codes.items():
@@ -187,7 +195,7 @@ def _check_solve(lib: _Lib) -> str | None:
     row_lo, row_hi = np.full(4, -0.5), np.full(4, 0.5)
     py = quiet_highs()
     py.passModel(highs_model(cost, a, col_lo, col_hi, row_lo, row_hi))
-    lp = CApiLp(lib, cost, a, col_lo, col_hi, row_lo, row_hi)
+    lp = CApiLp(lib, cost, a, col_lo, col_hi, row_lo, row_hi, iteration_limit=10_000)
     rows = np.arange(2, dtype=np.int32)
     for k in range(2):
         rhs = np.ascontiguousarray(rng.normal(scale=0.3, size=2))

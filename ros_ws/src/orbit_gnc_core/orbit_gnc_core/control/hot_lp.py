@@ -79,9 +79,19 @@ class HotResult(NamedTuple):
     own_ms: float          # HiGHS's own run clock (getRunTime) over this solve [ms]
     run_call_ms: float     # wall time of the call into the library [ms]
     iterations: int        # simplex iterations of this solve
+    restarted: bool = False    # the hot start hit the iteration limit and was solved again from scratch
 
 
 _STATUS = {int(highspy.HighsModelStatus.kOptimal): 0, int(highspy.HighsModelStatus.kInfeasible): 2}
+_ITERATION_LIMIT = int(highspy.HighsModelStatus.kIterationLimit)
+
+
+def iteration_limit(n_rows: int, n_cols: int) -> int:
+    """Simplex iterations allowed to one solve: 4 per row and column, at least 5,000 (the fuel
+    MPC's LPs take 0 to about 900). HiGHS 1.15.1, hot started on an infeasible bisection LP of
+    ``mpc_fuel_eq17_all`` (N = 60: 360 rows, 720 columns), took 6.9 million iterations, 65 s, to
+    say so; solved again from scratch it takes a few hundred (docs/leo_frontier.md)."""
+    return max(5_000, 4 * (n_rows + n_cols))
 
 
 def highs_model(cost, a, col_lo, col_hi, row_lo, row_hi) -> highspy.HighsLp:
@@ -109,8 +119,9 @@ class _HighspyLp:
     """The LP in a ``highspy.Highs`` (the fallback when the C API is not used; the same methods as
     :class:`~.highs_capi.CApiLp`)."""
 
-    def __init__(self, cost, a, col_lo, col_hi, row_lo, row_hi):
+    def __init__(self, cost, a, col_lo, col_hi, row_lo, row_hi, iteration_limit: int):
         self._h = quiet_highs()
+        self._h.setOptionValue('simplex_iteration_limit', int(iteration_limit))
         self._h.passModel(highs_model(cost, a, col_lo, col_hi, row_lo, row_hi))
         self._rows = {}
 
@@ -125,6 +136,9 @@ class _HighspyLp:
 
     def model_status(self) -> int:
         return int(self._h.getModelStatus())
+
+    def clear_solver(self) -> None:
+        self._h.clearSolver()
 
     def solution(self):
         return np.asarray(self._h.getSolution().col_value)
@@ -211,7 +225,7 @@ class HotLp:
         self.lp = lp
         self.interface = interface()
         cost = np.zeros(lp.n_var) if feasibility else lp.cost
-        args = (cost, lp.A, lp.lb, lp.ub, lp.row_lo, lp.row_hi)
+        args = (cost, lp.A, lp.lb, lp.ub, lp.row_lo, lp.row_hi, iteration_limit(*lp.A.shape))
         lib = highs_capi.library() if self.interface == 'c_api' else None
         self._lp = highs_capi.CApiLp(lib, *args) if lib is not None else _HighspyLp(*args)
         self._rhs = np.empty(6 * lp.n)
@@ -229,13 +243,18 @@ class HotLp:
         own0 = hl.run_time_s()
         t0 = time.perf_counter()
         hl.run()
+        code, iterations, restarted = hl.model_status(), hl.iterations(), False
+        if code == _ITERATION_LIMIT:     # a stalled hot start: once more, from scratch
+            hl.clear_solver()
+            hl.run()
+            code, restarted = hl.model_status(), True
+            iterations += hl.iterations()
         call_ms = 1e3 * (time.perf_counter() - t0)
         own_ms = 1e3 * (hl.run_time_s() - own0)
-        code = hl.model_status()
         status = _STATUS.get(code, 1)
         x = hl.solution() if status == 0 else None
         self.optimal = status == 0
-        return HotResult(status, x, status_message(code), own_ms, call_ms, hl.iterations())
+        return HotResult(status, x, status_message(code), own_ms, call_ms, iterations, restarted)
 
     def start_from(self, prev: 'HotLp') -> bool:
         """Start the next solve from ``prev``'s last basis moved one step on, when ``prev`` holds
@@ -249,19 +268,28 @@ class HotLp:
         shifted = shifted_basis(self.lp, prev.lp, *prev._lp.basis())
         return shifted is not None and self._lp.set_basis(*shifted)
 
+    def _summary(self, res: HotResult):
+        lp = self.lp
+        if res.status != 0:
+            return None
+        return fuel_fused.plan_summary(res.x, lp.n, lp.off_s, lp.off_e, lp.cost, lp.scale, lp.u_max_N)
+
     def solve_summary(self, x0, d) -> tuple[HotResult, tuple | None]:
         """:meth:`solve` of the soft LP from ``x0`` (6,) and ``d`` (3,) (float64 arrays), and
         ``fuel_fused.plan_summary`` of its solution (None unless optimal). With the C API it is
         one compiled call (:func:`.fuel_fused.lp_step`), ``run_call_ms`` then its wall time."""
         if self._row is None:
             res = self.solve(x0, d)
-            if res.status != 0:
-                return res, None
-            lp = self.lp
-            return res, fuel_fused.plan_summary(res.x, lp.n, lp.off_s, lp.off_e, lp.cost, lp.scale, lp.u_max_N)
+            return res, self._summary(res)
         x = np.empty(self.lp.n_var)
         t0 = time.perf_counter()
         code, own_s, iterations, summary = fuel_fused.lp_step(self._row, x0, d, x)
+        if code == _ITERATION_LIMIT:     # a stalled hot start: the Python path, from scratch
+            self._lp.clear_solver()
+            res = self.solve(x0, d)
+            res = res._replace(own_ms=res.own_ms + 1e3 * own_s, iterations=res.iterations + iterations,
+                               run_call_ms=1e3 * (time.perf_counter() - t0), restarted=True)
+            return res, self._summary(res)
         call_ms = 1e3 * (time.perf_counter() - t0)
         status = _STATUS.get(code, 1)
         self.optimal = status == 0

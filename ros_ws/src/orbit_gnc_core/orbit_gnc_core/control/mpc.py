@@ -46,6 +46,7 @@ from .osqp_capi import c_api
 from .osqp_problem import OsqpProblem
 from .output import ControlOutput
 from .prediction import condensed_prediction
+from .step_input import step_vector
 from .terminal import POSITION_OUTPUT, choose_gain_scale, dual_mode_prediction
 
 M_PER_KM = 1000.0
@@ -72,16 +73,6 @@ def mpc_defaults() -> dict:
     controller built in code and one built from a scenario start from the same values.
     """
     return copy.deepcopy(_leo_mpc_section())
-
-
-_F64 = np.dtype(np.float64)
-
-
-def _vector(v, n: int) -> np.ndarray:
-    """``v`` as a float64 (n,) array: itself when it is one (the per-step case), else converted."""
-    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (n,):      # `is`: 0.1 us, `==` 0.4 us
-        return v
-    return np.asarray(v, dtype=float).reshape(n)
 
 
 class _Fused(NamedTuple):
@@ -347,8 +338,8 @@ class MpcController:
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
         """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
         t0 = time.perf_counter()
-        x = _vector(x_hill, 6)
-        a = self._no_dist if a_dist_hill is None else _vector(a_dist_hill, 3)
+        x = step_vector(x_hill, 6)
+        a = self._no_dist if a_dist_hill is None else step_vector(a_dist_hill, 3)
         use_a = self.feedforward and a_dist_hill is not None
         if self._fused is not None and (self.soft != 'l1' or (self._plan is not None and self._kept)):
             return self._command_fused(t0, x, a, use_a)

@@ -43,23 +43,9 @@ from .cw_model import DiscreteCW
 from .fuel_lp import FuelLp
 from .hot_lp import HotLp, interface
 from .output import ControlOutput
+from .step_input import all_finite, step_vector
 
 _ZERO3 = np.zeros(3)
-_F64 = np.dtype(np.float64)
-
-
-def _vector(v, n: int) -> np.ndarray:
-    """``v`` as a float64 (n,) array: itself when it is one (the per-step case), else converted."""
-    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (n,) and v.flags.c_contiguous:
-        return v
-    return np.ascontiguousarray(v, dtype=np.float64).reshape(n)
-
-
-def _finite(v) -> bool:
-    """Every entry of the small vector ``v`` finite. Its sum is finite when they are, unless it
-    overflows (entries near 1e308): then each entry decides. 0.2 us, numpy's all(isfinite) 1.1."""
-    values = v.tolist()
-    return math.isfinite(sum(values)) or all(math.isfinite(e) for e in values)
 
 
 class FuelMpcController:
@@ -114,7 +100,9 @@ class FuelMpcController:
         self.deadline_s = None
         self.approach = False      # no plan can null the state within the horizon: approach it
         self._last = None          # (FuelLp, solution) of the last accepted plan
-        self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0, 'shifted_starts': 0}
+        # cold_restarts: solves whose hot start hit HiGHS's iteration limit, solved again from
+        # scratch (hot_lp.iteration_limit; on /diagnostics with every step)
+        self.stats = {'solves': 0, 'plans': 0, 'fallbacks': 0, 'shifted_starts': 0, 'cold_restarts': 0}
         self._last_hot = None      # the model of the last solve (its basis starts the next size)
         # 'c_api' (the step compiled whole, fuel_fused) or 'python' (highspy): on /diagnostics
         self.highs_interface = interface()
@@ -138,7 +126,9 @@ class FuelMpcController:
         if hot is None:
             hot = cache[n] = HotLp(FuelLp(self.model, self.u_max_N, n, self.y_min_m if bounded else None,
                                           self.y_max_m if bounded else None, soft=False), feasibility=True)
-        return hot.solve(x, d).status == 0
+        res = hot.solve(x, d)
+        self.stats['cold_restarts'] += res.restarted
+        return res.status == 0
 
     def min_steps(self, x, d=None):
         """Fewest steps (<= horizon) that null ``x`` under the hard constraints; without the
@@ -177,6 +167,7 @@ class FuelMpcController:
             self.stats['shifted_starts'] += 1   # the countdown: the last plan, one step on
         self.stats['solves'] += 1
         res, summary = hot.solve_summary(x, d)
+        self.stats['cold_restarts'] += res.restarted
         ok = res.status == 0
         return hot.lp, (res.x if ok else None), ('optimal' if ok else res.message), res, summary
 
@@ -184,13 +175,13 @@ class FuelMpcController:
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
         """The next thrust [N] from the measured Hill state (m, m/s) at time ``t_s`` [s]."""
         t0 = time.perf_counter()
-        x = _vector(x_hill, 6)
-        if not _finite(x):
+        x = step_vector(x_hill, 6)
+        if not all_finite(x):
             return self._fallback(t0, 'non_finite_state', {})
         d = _ZERO3
         if self.feedforward and a_dist_hill is not None:
-            a = _vector(a_dist_hill, 3)
-            if _finite(a):
+            a = step_vector(a_dist_hill, 3)
+            if all_finite(a):
                 d = a
         replanned = self.deadline_s is None
         min_steps = self._plan(t_s, x, d) if replanned else None
@@ -212,6 +203,7 @@ class FuelMpcController:
                 # the calls into HiGHS, wall, and HiGHS's own clock over them [ms]
                 'solver_time_ms': call_ms, 'highs_run_time_ms': own_ms, 'simplex_iterations': iterations,
                 'deadline_s': self.deadline_s, 'highs_interface': self.highs_interface,
+                'cold_restarts': self.stats['cold_restarts'],
                 'mode': 'approach' if self.approach else ('manoeuvre' if self.deadline_s - t_s > 1e-6 else 'hold')}
         if replanned:
             info['min_steps'] = min_steps
