@@ -9,6 +9,7 @@ in as a constant). Each intrinsic has one C signature, named after it: ``p`` a p
 """
 from __future__ import annotations
 
+import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
@@ -85,3 +86,12 @@ def i32_ptr(typingctx, addr):
     def codegen(context, builder, signature, llargs):
         return builder.inttoptr(llargs[0], _I32.as_pointer())
     return types.CPointer(types.int32)(types.intp), codegen
+
+
+def buffer_address(a: np.ndarray, dtype, shape, who: str) -> int:
+    """The data address of ``a`` for a compiled step's row, checked: the kernel views the buffer
+    as C-contiguous ``dtype`` of ``shape`` (``who`` names the row builder in the error)."""
+    if a.dtype != dtype or a.shape != shape or not a.flags.c_contiguous:
+        raise ValueError(f'{who}: a buffer is {a.dtype} {a.shape} (contiguous {a.flags.c_contiguous}); '
+                         f'needs {np.dtype(dtype)} {shape}, C-contiguous')
+    return a.ctypes.data

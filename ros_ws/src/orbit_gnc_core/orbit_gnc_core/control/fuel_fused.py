@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import carray, njit
 
-from .ccall import call1, call1_f64, call3, call5, call_piipp, f64_ptr, i32_ptr
+from .ccall import buffer_address, call1, call1_f64, call3, call5, call_piipp, f64_ptr, i32_ptr
 from .highs_capi import MODEL_STATUS_OPTIMAL
 
 # Entries of the step row (one int64 array, :func:`step_row`).
@@ -111,10 +111,7 @@ def lp_step(row, x0, d, x_out):
 
 
 def _address(a: np.ndarray, dtype, shape) -> int:
-    if a.dtype != dtype or a.shape != shape or not a.flags.c_contiguous:
-        raise ValueError(f'fuel_fused.step_row: a buffer is {a.dtype} {a.shape} '
-                         f'(contiguous {a.flags.c_contiguous}); needs {np.dtype(dtype)} {shape}, C-contiguous')
-    return a.ctypes.data
+    return buffer_address(a, dtype, shape, 'fuel_fused.step_row')
 
 
 def step_row(lib, capi_lp, lp, rhs, iter_out) -> tuple[np.ndarray, tuple]:

@@ -238,22 +238,29 @@ class HotLp:
     def solve(self, x0, d=None) -> HotResult:
         """Solve from measured state ``x0`` [m, m/s] with disturbance ``d`` [m/s^2] held."""
         hl = self._lp
-        rhs = self.lp.dynamics_rhs(x0, d, out=self._rhs)
-        hl.set_equal_rows(rhs)
+        hl.set_equal_rows(self.lp.dynamics_rhs(x0, d, out=self._rhs))
         own0 = hl.run_time_s()
         t0 = time.perf_counter()
         hl.run()
-        code, iterations, restarted = hl.model_status(), hl.iterations(), False
-        if code == _ITERATION_LIMIT:     # a stalled hot start: once more, from scratch
+        code, iterations = hl.model_status(), hl.iterations()
+        return self._finish(code, iterations, own0, t0)
+
+    def _finish(self, code: int, iterations: int, own0_s: float, t0: float) -> HotResult:
+        """The result of the run that ended with ``code`` after ``iterations`` (HiGHS's clock
+        read ``own0_s`` and the wall clock ``t0`` before it). A stalled hot start (the iteration
+        limit) is solved once more, from scratch, first: the rows are already set."""
+        hl = self._lp
+        restarted = code == _ITERATION_LIMIT
+        if restarted:
             hl.clear_solver()
             hl.run()
-            code, restarted = hl.model_status(), True
+            code = hl.model_status()
             iterations += hl.iterations()
         call_ms = 1e3 * (time.perf_counter() - t0)
-        own_ms = 1e3 * (hl.run_time_s() - own0)
+        own_ms = 1e3 * (hl.run_time_s() - own0_s)
         status = _STATUS.get(code, 1)
-        x = hl.solution() if status == 0 else None
         self.optimal = status == 0
+        x = hl.solution() if status == 0 else None
         return HotResult(status, x, status_message(code), own_ms, call_ms, iterations, restarted)
 
     def start_from(self, prev: 'HotLp') -> bool:
@@ -284,11 +291,8 @@ class HotLp:
         x = np.empty(self.lp.n_var)
         t0 = time.perf_counter()
         code, own_s, iterations, summary = fuel_fused.lp_step(self._row, x0, d, x)
-        if code == _ITERATION_LIMIT:     # a stalled hot start: the Python path, from scratch
-            self._lp.clear_solver()
-            res = self.solve(x0, d)
-            res = res._replace(own_ms=res.own_ms + 1e3 * own_s, iterations=res.iterations + iterations,
-                               run_call_ms=1e3 * (time.perf_counter() - t0), restarted=True)
+        if code == _ITERATION_LIMIT:     # a stalled hot start: solved again from scratch (_finish)
+            res = self._finish(code, iterations, self._lp.run_time_s() - own_s, t0)
             return res, self._summary(res)
         call_ms = 1e3 * (time.perf_counter() - t0)
         status = _STATUS.get(code, 1)

@@ -18,7 +18,7 @@ import ctypes
 import numpy as np
 from numba import carray, njit
 
-from .ccall import call1 as _call1, call3 as _call3, call4 as _call4, f64_ptr as _f64_ptr, i32_ptr as _i32_ptr
+from .ccall import buffer_address, call1 as _call1, call3 as _call3, call4 as _call4, f64_ptr as _f64_ptr, i32_ptr as _i32_ptr
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 
 # codes of hard_step
@@ -108,12 +108,7 @@ def hard_step(row, x, a, plan, w_out, u_out, flags):
 
 
 def _address(a: np.ndarray, dtype, shape) -> int:
-    """The data address of ``a``, checked: the step row's buffers must be C-contiguous and
-    of the dtype and shape the kernel views them with."""
-    if a.dtype != dtype or a.shape != shape or not a.flags.c_contiguous:
-        raise ValueError(f'mpc_fused.step_row: a buffer is {a.dtype} {a.shape} '
-                         f'(contiguous {a.flags.c_contiguous}); needs {np.dtype(dtype)} {shape}, C-contiguous')
-    return a.ctypes.data
+    return buffer_address(a, dtype, shape, 'mpc_fused.step_row')
 
 
 def step_row(lib, qp, *, xd, f_km, gq, y_free, y_lo, y_hi, lower, upper, inf, q, warm, u_max) -> np.ndarray:
