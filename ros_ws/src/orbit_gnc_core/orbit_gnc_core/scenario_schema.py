@@ -267,6 +267,8 @@ LEO_SCHEMA = Map({
             'output_max_m': Vec(3, Num('m'), none_items=True, nullable=True, doc='eq 17 upper bounds (soft, exact penalty)'),
             'feedforward': Bool(doc='eq 18: disturbance estimate held over the horizon'),
             'bound_penalty_m_s_per_m': Num('(m/s)/m', 0.0, lo_open=True, doc='exact penalty of an output-bound violation'),
+            'bound_slack': Choice(('per_step', 'peak'),
+                                  doc='per_step: the price on the sum of violations; peak: on each side\'s largest'),
             'terminal_penalty_m_s_per_m': Num('(m/s)/m', 0.0, lo_open=True,
                                               doc='exact penalty of a terminal miss per m (velocity: per mm/s)'),
             'replan_miss_m': Num('m', 0.0, lo_open=True, doc='terminal miss that plans a new deadline'),

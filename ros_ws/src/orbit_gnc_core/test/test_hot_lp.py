@@ -3,6 +3,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from orbit_gnc_core.control.cw_model import discretise_cw
 from orbit_gnc_core.control.fuel_lp import FuelLp
@@ -100,9 +101,10 @@ def test_a_failed_c_api_check_falls_back_to_highspy_and_says_why(monkeypatch):
         assert highs_capi.library() is not None
 
 
-def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch):
-    """leo_mpc_fuel for 6 h, its step compiled whole (C API) and through highspy: the same
-    commands bit for bit, the same settle time and delta-v."""
+@pytest.mark.parametrize('scenario, settle_s', [('leo_mpc_fuel', 3060.0), ('leo_mpc_fuel_peak', 3000.0)])
+def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch, scenario, settle_s):
+    """leo_mpc_fuel (and its peak-priced form) for 6 h, the step compiled whole (C API) and through
+    highspy: the same commands bit for bit, the same settle time and delta-v."""
     from orbit_gnc_core.loop import run_loop
     from orbit_gnc_core.missions import mission_of
     from orbit_gnc_core.scenario import load_scenario
@@ -110,11 +112,11 @@ def test_the_fuel_mpc_flies_the_same_through_the_c_api_and_highspy(monkeypatch):
     runs, metrics = {}, {}
     for name in ('c_api', 'python'):
         monkeypatch.setenv('ORBIT_GNC_HIGHS_INTERFACE', name)
-        sc = load_scenario('leo_mpc_fuel')
+        sc = load_scenario(scenario)
         runs[name] = run_loop(sc, duration_s=21600.0)[0]
         metrics[name] = mission_of(sc).metrics(sc, runs[name].result())
     assert np.array_equal(runs['c_api'].blocks['u_hill_N'], runs['python'].blocks['u_hill_N'])
-    assert metrics['c_api']['settle_time_s'] == metrics['python']['settle_time_s'] == 3060.0
+    assert metrics['c_api']['settle_time_s'] == metrics['python']['settle_time_s'] == settle_s
     assert metrics['c_api']['delta_v_m_s'] == metrics['python']['delta_v_m_s']
 
 

@@ -76,6 +76,8 @@ controller:
     feedforward: true         # eq 18: the disturbance estimate held over the horizon
     bound_penalty_m_s_per_m: 0.1     # exact penalty: m/s of delta-v per m of bound violation (above the LP's
                                      # multipliers, about 0.005 from the paper's start: the bound holds when it can)
+    bound_slack: per_step     # per_step: the price on the sum of the plan's violations; peak: on each side's
+                              # largest violation over the plan (the excursion; run mpc_fuel_eq17_peak)
     terminal_penalty_m_s_per_m: 0.1  # exact penalty per m (and per mm/s) of terminal miss (multipliers about 0.007
                                      # per m and 0.0035 per mm/s near the minimum time)
     replan_miss_m: 1.0        # a terminal miss above this (position [m], or velocity x dt) plans a new deadline

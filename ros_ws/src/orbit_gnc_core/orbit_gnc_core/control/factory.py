@@ -86,5 +86,6 @@ def make_fuel_mpc(sc: dict, model=None):
                              cfg['output_min_m'], cfg['output_max_m'],
                              feedforward=cfg['feedforward'],
                              bound_penalty=cfg['bound_penalty_m_s_per_m'],
+                             bound_slack=cfg['bound_slack'],
                              terminal_penalty=cfg['terminal_penalty_m_s_per_m'],
                              replan_miss_m=cfg['replan_miss_m'])

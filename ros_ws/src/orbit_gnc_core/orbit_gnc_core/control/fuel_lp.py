@@ -37,6 +37,7 @@ M_PER_KM = 1000.0
 # 0.11 s; N = 500: 1.75 vs 0.52 s), the 60 s MPC LP (N = 52) the same (6.9 vs 7.0 ms median).
 UNIT_SCALE = (1.0, 1.0)
 _ZERO3 = np.zeros(3)
+BOUND_SLACKS = ('per_step', 'peak')   # FuelLp's bound_slack: the sum of violations priced | each side's largest
 
 
 def _sides(lower_m, upper_m):
@@ -74,9 +75,10 @@ def _terminal_entries(n: int, off_z: int, off_e: int, first_row: int):
     return rows, cols, np.concatenate((np.ones(6), np.ones(6), -np.ones(6)))
 
 
-def _bound_entries(n: int, sides, scale, off_z: int, off_s: int, first_row: int):
+def _bound_entries(n: int, sides, scale, off_z: int, off_s: int, first_row: int, peak: bool = False):
     """((rows, columns, values), row_lo, row_hi) of the soft output-bound rows, one per step and
-    side: lo - s <= position <= hi + s, ordered by step, then side."""
+    side: lo - s <= position <= hi + s, ordered by step, then side; a slack per row, or with
+    ``peak`` one per side shared by all steps."""
     n_sides = len(sides)
     axis = np.array([a for a, _, _ in sides], dtype=np.int64)
     lower = np.array([low for _, low, _ in sides], dtype=bool)
@@ -88,7 +90,8 @@ def _bound_entries(n: int, sides, scale, off_z: int, off_s: int, first_row: int)
     signs = np.where(np.tile(lower, n), 1.0, -1.0)
     lo = np.where(lower, bound, -np.inf)
     hi = np.where(lower, np.inf, bound)
-    return ((np.concatenate((rows, rows)), np.concatenate((cols_z, off_s + local)),
+    cols_s = off_s + (np.tile(np.arange(n_sides), n) if peak else local)
+    return ((np.concatenate((rows, rows)), np.concatenate((cols_z, cols_s)),
              np.concatenate((np.ones(n * n_sides), signs))), np.tile(lo, n), np.tile(hi, n))
 
 
@@ -103,6 +106,9 @@ class FuelLp:
     lower_m, upper_m : (3,) position bounds [m], None entries unbounded (or None: none)
     soft : exact-penalty slacks on the bounds and the terminal condition (else hard)
     bound_penalty : price of one m of bound violation [(m/s of delta-v) / m]
+    bound_slack : ``'per_step'``: a slack per step and side, the price paid on the sum of the
+        violations; ``'peak'``: one slack per side for the whole plan, the price paid on each
+        side's largest violation (the excursion outside the box)
     terminal_penalty : price of one m of terminal position miss and of one mm/s of
         terminal velocity miss [(m/s) / m]
     scale : (position unit [m], velocity unit [m/s]) of the LP's state variables
@@ -118,7 +124,7 @@ class FuelLp:
 
     def __init__(self, model: DiscreteCW, u_max_N, n_steps: int, lower_m=None, upper_m=None,
                  soft: bool = False, bound_penalty: float = 0.1, terminal_penalty: float = 0.1,
-                 scale=UNIT_SCALE):
+                 scale=UNIT_SCALE, bound_slack: str = 'per_step'):
         n = int(n_steps)
         if n < 1:
             raise ValueError(f'n_steps={n_steps!r} is invalid: must be >= 1')
@@ -126,6 +132,10 @@ class FuelLp:
         self.model = model
         self.u_max_N = np.asarray(u_max_N, dtype=float).reshape(3)
         self.soft = bool(soft)
+        if bound_slack not in BOUND_SLACKS:
+            raise ValueError(f'bound_slack={bound_slack!r} is invalid: must be one of {", ".join(BOUND_SLACKS)}')
+        self.bound_slack = bound_slack
+        peak = bound_slack == 'peak'
         self.scale = np.array([1.0 / scale[0]] * 3 + [1.0 / scale[1]] * 3)   # z = scale * x
         s = self.scale
         self.a = (s[:, None] * model.A) / s[None, :]
@@ -134,7 +144,7 @@ class FuelLp:
         sides = _sides(lower_m, upper_m)
         self.sides = sides
         n_w, n_z = 6 * n, 6 * n
-        n_s = len(sides) * n if self.soft else 0
+        n_s = len(sides) * (1 if peak else n) if self.soft else 0
         n_e = 12 if self.soft else 0
         self.off_z, self.off_s, self.off_e = n_w, n_w + n_z, n_w + n_z + n_s
         self.n_var = n_w + n_z + n_s + n_e
@@ -147,7 +157,7 @@ class FuelLp:
         row_lo, row_hi = [], []
         if self.soft:
             entries.append(_terminal_entries(n, self.off_z, self.off_e, 6 * n))
-            rows_b, lo_b, hi_b = _bound_entries(n, sides, s, self.off_z, self.off_s, 6 * n + 6)
+            rows_b, lo_b, hi_b = _bound_entries(n, sides, s, self.off_z, self.off_s, 6 * n + 6, peak)
             entries.append(rows_b)
             row_lo, row_hi = lo_b, hi_b
             self.cost[self.off_s:self.off_e] = bound_penalty / s[0]
@@ -164,7 +174,7 @@ class FuelLp:
             self.lb[self.off_s - 6:self.off_s] = 0.0   # z_N = 0
             self.ub[self.off_s - 6:self.off_s] = 0.0
         n_dyn = 6 * n
-        n_rows = n_dyn + (6 + n_s if self.soft else 0)
+        n_rows = n_dyn + (6 + len(sides) * n if self.soft else 0)
         r, c, v = (np.concatenate(part) for part in zip(*entries))
         # one COO -> CSC conversion (sorted, as scipy's block builders give it: test_fuel_lp.py),
         # 20 times faster than stacking scipy blocks: a new LP size is built inside an MPC step
@@ -254,7 +264,10 @@ class FuelLp:
         out[3 * n:6 * n] = w_m[idx].ravel()
         z = x_prev[prev.off_z:prev.off_s].reshape(m, 6)
         out[self.off_z:self.off_s] = z[idx].ravel()
-        if self.soft and prev.soft and len(self.sides) == len(prev.sides) and self.sides:
-            sl = x_prev[prev.off_s:prev.off_e].reshape(m, len(prev.sides))
-            out[self.off_s:self.off_e] = sl[idx].ravel()
+        if self.soft and prev.soft and self.sides == prev.sides and self.sides:
+            if self.bound_slack == prev.bound_slack == 'peak':
+                out[self.off_s:self.off_e] = x_prev[prev.off_s:prev.off_e]
+            elif self.bound_slack == prev.bound_slack:
+                sl = x_prev[prev.off_s:prev.off_e].reshape(m, len(prev.sides))
+                out[self.off_s:self.off_e] = sl[idx].ravel()
         return out

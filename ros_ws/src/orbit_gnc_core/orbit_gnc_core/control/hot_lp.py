@@ -181,7 +181,7 @@ def shifted_basis(lp, prev, cols, rows):
     """``prev``'s basis (HiGHS's column and row statuses) moved one step on, as a basis of ``lp``;
     None unless ``prev`` is ``lp`` one step longer (the same model, form and sides).
 
-    The first step's columns (w+_0, w-_0, z_1, its slacks) and rows (its dynamics and bound rows)
+    The first step's columns (w+_0, w-_0, z_1, its slacks unless they are the plan's peak slacks) and rows (its dynamics and bound rows)
     are left out. A basis needs one basic variable per row, and the first step may have held one
     or two more basic columns than rows (a first move off its bounds). Then that many rows'
     logicals are made basic, the last steps' first. With one too few, the last basic moves are
@@ -189,11 +189,12 @@ def shifted_basis(lp, prev, cols, rows):
     """
     m, n = prev.n, lp.n
     if not (lp.soft and prev.soft and m == n + 1 and prev.model is lp.model and prev.sides == lp.sides
-            and np.array_equal(prev.u_max_N, lp.u_max_N)):
+            and prev.bound_slack == lp.bound_slack and np.array_equal(prev.u_max_N, lp.u_max_N)):
         return None
     ns = len(prev.sides)
+    first_slack = prev.off_s if lp.bound_slack == 'peak' else prev.off_s + ns   # peak: shared by all steps
     c = np.concatenate((cols[3:3 * m], cols[3 * m + 3:6 * m], cols[prev.off_z + 6:prev.off_s],
-                        cols[prev.off_s + ns:prev.off_e], cols[prev.off_e:]))
+                        cols[first_slack:prev.off_e], cols[prev.off_e:]))
     r = np.concatenate((rows[6:6 * m], rows[6 * m:6 * m + 6], rows[6 * m + 6 + ns:]))
     if c.size != lp.n_var or r.size != lp.row_lo.size:
         return None

@@ -38,9 +38,10 @@ import time
 
 import numpy as np
 
-from ..validation import ParameterError, require_bounds, require_int_range, require_positive, require_vector
+from ..validation import (ParameterError, require_bounds, require_choice, require_int_range, require_positive,
+                          require_vector)
 from .cw_model import DiscreteCW
-from .fuel_lp import FuelLp
+from .fuel_lp import BOUND_SLACKS, FuelLp
 from .hot_lp import HotLp, interface
 from .output import ControlOutput
 from .step_input import all_finite, step_vector
@@ -61,6 +62,8 @@ class FuelMpcController:
     output_min_m, output_max_m : (3,) position bounds [m]; None entries unbounded
     feedforward : hold the disturbance estimate over the horizon (eq 18)
     bound_penalty : price of one m of output-bound violation [(m/s) / m]
+    bound_slack : ``'per_step'`` (the price on the sum of the plan's violations) or ``'peak'``
+        (on each side's largest violation over the plan): :class:`.fuel_lp.FuelLp`
     terminal_penalty : price of one m (one mm/s) of terminal position (velocity) miss [(m/s) / m]
     replan_miss_m : terminal miss [m] (velocity: times dt) above which a new deadline is planned
 
@@ -76,7 +79,7 @@ class FuelMpcController:
 
     def __init__(self, model: DiscreteCW, horizon_steps, hold_steps, time_factor, max_force_N,
                  output_min_m=None, output_max_m=None, feedforward=True, bound_penalty=0.1,
-                 terminal_penalty=0.1, replan_miss_m=1.0):
+                 terminal_penalty=0.1, replan_miss_m=1.0, bound_slack='per_step'):
         self.model = model
         self.horizon = require_int_range('controller.mpc_fuel.horizon_steps', horizon_steps, 1, 5000)
         self.hold = require_int_range('controller.mpc_fuel.hold_steps', hold_steps, 1, 5000)
@@ -94,6 +97,7 @@ class FuelMpcController:
         self.y_max_m = [None if not np.isfinite(v) else float(v) for v in hi]
         self.feedforward = bool(feedforward)
         self.bound_penalty = require_positive('controller.mpc_fuel.bound_penalty', bound_penalty)
+        self.bound_slack = require_choice('controller.mpc_fuel.bound_slack', bound_slack, set(BOUND_SLACKS))
         self.terminal_penalty = require_positive('controller.mpc_fuel.terminal_penalty', terminal_penalty)
         self.replan_miss_m = require_positive('controller.mpc_fuel.replan_miss_m', replan_miss_m)
         self._soft, self._hard, self._free = {}, {}, {}
@@ -117,7 +121,8 @@ class FuelMpcController:
         if hot is None:
             hot = self._soft[n] = HotLp(FuelLp(self.model, self.u_max_N, n, self.y_min_m, self.y_max_m, soft=True,
                                                bound_penalty=self.bound_penalty,
-                                               terminal_penalty=self.terminal_penalty))
+                                               terminal_penalty=self.terminal_penalty,
+                                               bound_slack=self.bound_slack))
         return hot
 
     def _feasible(self, n: int, x, d, bounded: bool) -> bool:

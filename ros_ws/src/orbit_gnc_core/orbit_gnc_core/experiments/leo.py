@@ -44,6 +44,8 @@ RADIAL_KEPT_M = 1.0           # a run keeps dx >= 0 (and gets the dx-bound ratio
 MPC_KINDS = ('mpc', 'mpc_fuel')
 STABLE_SCENARIO = 'leo_mpc_stable'   # its controller.mpc options make the stable form
 STABLE_OPTIONS = ('terminal', 'soft')   # what leo_mpc_stable.yaml sets over leo.yaml
+FUEL_PEAK_SCENARIO = 'leo_mpc_fuel_peak'   # the fuel MPC priced on each bound's peak violation
+FUEL_PEAK_OPTIONS = ('bound_slack', 'bound_penalty_m_s_per_m', 'terminal_penalty_m_s_per_m')
 ROBUSTNESS_RUNS = ('mpc', 'mpc_stable')   # the MPCs flown through the disturbance cases
 
 
@@ -52,6 +54,13 @@ def stable_mpc_options() -> dict:
     (the one place they are defined), to merge over the experiment's own MPC."""
     mpc = load_scenario(STABLE_SCENARIO)['controller']['mpc']
     return {k: mpc[k] for k in STABLE_OPTIONS}
+
+
+def fuel_peak_options() -> dict:
+    """The peak-priced fuel MPC's ``controller.mpc_fuel`` options, as ``config/leo_mpc_fuel_peak.yaml``
+    sets them, to merge over the experiment's own fuel MPC (with eq 17's bounds of its MPC)."""
+    fuel = load_scenario(FUEL_PEAK_SCENARIO)['controller']['mpc_fuel']
+    return {k: fuel[k] for k in FUEL_PEAK_OPTIONS}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -131,6 +140,8 @@ def run_plan(sc: dict, sweep: bool = True) -> dict:
     plan['mpc_fuel'] = (sc, 'mpc_fuel')
     plan['mpc_fuel_eq17_all'] = (deep_merge(sc, {'controller': {'mpc_fuel': {
         'output_min_m': mpc['output_min_m'], 'output_max_m': mpc['output_max_m']}}}), 'mpc_fuel')
+    plan['mpc_fuel_eq17_peak'] = (deep_merge(sc, {'controller': {'mpc_fuel': {
+        'output_min_m': mpc['output_min_m'], 'output_max_m': mpc['output_max_m'], **fuel_peak_options()}}}), 'mpc_fuel')
     ideal = plan['lqr'][0]
     for dt in LQR_DT_S:
         plan[f'lqr_dt{dt:g}'] = (deep_merge(ideal, {'simulation': {'control_dt_s': dt}}), 'lqr')
@@ -342,8 +353,28 @@ def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> N
             run['eq17_violation_ratio_note'] = skip
         elif bound['violation_m'] > 0.0:
             run['eq17_violation_ratio'] = run['eq17_violation_m'] / bound['violation_m']
+            at_settle = least_violation_by(sc, run['settle_time_s'])
+            run['eq17_violation_bound_at_settle_m'] = at_settle
+            run['eq17_violation_ratio_at_settle'] = (run['eq17_violation_m'] / at_settle
+                                                     if at_settle else None)
         else:
             run['eq17_violation_ratio_note'] = 'some plan keeps every bound (least excursion 0)'
+
+
+def least_violation_by(sc: dict, t_s: float) -> float | None:
+    """The least largest eq 17 excursion [m] of a manoeuvre from the scenario's start that is at
+    rest at the origin by ``t_s`` [s] (rounded up to the control sample time), as
+    ``least_eq17_violation`` over that shorter horizon: the fair floor for a run that settles then.
+    None when no plan reaches rest that soon (a run's settle is the 10 m ball, not exact rest)."""
+    n, mass, x0, u_max = _manoeuvre(sc)
+    dt = sc['simulation']['control_dt_s']
+    mpc = sc['controller']['mpc']
+    horizon = math.ceil(t_s / dt - 1e-9) * dt
+    try:
+        r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
+    except RuntimeError:
+        return None
+    return r['violation_m']
 
 
 def lp_time_s(settle_s: float) -> float:

@@ -38,7 +38,7 @@ MAIN_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel'
 DELTA_V_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel', 'lqr', 'lqr_q_per_km2',
                 'lqr_saturated')
 QP_RUNS = ('mpc', 'mpc_np20_nc8', 'mpc_np40_nc10', 'mpc_np80_nc20', 'mpc_fuel')
-EXCURSION_RUNS = ('mpc', 'mpc_stable', 'mpc_stable_np20_nc8', 'mpc_fuel', 'mpc_fuel_eq17_all')
+EXCURSION_RUNS = ('mpc', 'mpc_stable', 'mpc_stable_np20_nc8', 'mpc_fuel', 'mpc_fuel_eq17_all', 'mpc_fuel_eq17_peak')
 STATUS_COLOURS = {'solved': 'tab:green', 'soft': 'tab:orange', 'other': 'tab:red'}
 STATUS_LABELS = {'solved': 'step status: QP (LP) solved',
                  'soft': 'step status: QP infeasible, soft-constraint fallback',

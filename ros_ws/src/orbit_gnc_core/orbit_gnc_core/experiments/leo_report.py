@@ -46,6 +46,8 @@ RUN_DESCRIPTIONS = {
     'mpc_fuel': "fuel-optimal MPC: L1 delta-v cost, a deadline of 1.2 x the fewest steps, then station keeping; "
                 "eq 17's dx >= 0 only",
     'mpc_fuel_eq17_all': 'the fuel-optimal MPC with all three eq 17 lower bounds (dy, dz >= 0 too)',
+    'mpc_fuel_eq17_peak': 'the same, each bound priced on its largest violation over the plan, not on the sum '
+                          '(`leo_mpc_fuel_peak`)',
     'lqr_dt10': 'the raw LQR (ideal actuator) at a 10 s sample time',
     'lqr_dt1': 'the raw LQR (ideal actuator) at a 1 s sample time',
     'lqr_q_per_km2': 'the raw LQR with Q of table 3 read per km^2 (ideal actuator)',
@@ -339,13 +341,14 @@ def _constraint_rows(results):
         status = r.get('command_status_counts')
         rows.append([f'`{name}`', number(r['peak_force_N']), number(r['thrust_violation_N']),
                      length(r['min_radial_m']), length(r.get('eq17_violation_m')),
-                     _ratio(r.get('eq17_violation_ratio')), '-' if own is None else length(own), _statuses(status),
+                     _ratio(r.get('eq17_violation_ratio')), _ratio(r.get('eq17_violation_ratio_at_settle')),
+                     '-' if own is None else length(own), _statuses(status),
                      number(r.get('solve_ms_median')), number(r.get('solve_ms_p99'))])
     return rows
 
 
 CONSTRAINT_HEADERS = ['run', 'peak force [N]', 'thrust excess [N]', 'lowest dx', 'eq 17 excursion',
-                      'excursion / least', 'own-bound excursion', 'steps by command status', 'solve median [ms]', 'solve p99 [ms]']
+                      'excursion / least', 'excursion / least by its settle', 'own-bound excursion', 'steps by command status', 'solve median [ms]', 'solve p99 [ms]']
 
 
 def _constraint_legend(results):
@@ -361,6 +364,10 @@ def _constraint_legend(results):
                              f"{number(results['bounds']['least_eq17_violation']['orbits'])} orbits can have "
                              "(physical bounds); - where it does not apply: another sample time, an ideal "
                              "actuator, or not settled within that time (`eq17_violation_ratio`)",
+        'excursion / least by its settle': 'the same against the least excursion of a manoeuvre at rest by the '
+                                           "run's own settle time (`eq17_violation_bound_at_settle_m`, "
+                                           '`eq17_violation_ratio_at_settle`): below 1 where the run settles into '
+                                           'the 10 m ball before a plan could be exactly at rest',
         'own-bound excursion': "the same for the bounds the run's own MPC was given, MPC runs only "
                                '(`output_bound_violation_m`)',
         'steps by command status': 'control steps by how the command was made: solved (the QP or LP solved), soft '
@@ -450,7 +457,7 @@ def _runs_section(doc, results):
     doc.add('### Settling and fuel', '')
     doc.table(FUEL_HEADERS, _fuel_rows(results), FUEL_LEGEND, align='lrrrrrrl')
     doc.add('### Constraints and solver', '')
-    doc.table(CONSTRAINT_HEADERS, _constraint_rows(results), _constraint_legend(results), align='lrrrrrrlrr')
+    doc.table(CONSTRAINT_HEADERS, _constraint_rows(results), _constraint_legend(results), align='lrrrrrrrlrr')
 
 
 def _sweep_description(name, run):
@@ -522,6 +529,20 @@ def _fuel_mpc_section(doc, results):
                 f"from this start at {number(_limit(results))} N) it settles at {_time(all_b['settle_time_s'])} with "
                 f"{speed(all_b['delta_v_m_s'])}, its lowest dy {length(all_b['min_position_m'][1])}: the exact penalty "
                 'spends fuel on the least violation.', '')
+    peak = runs.get('mpc_fuel_eq17_peak')
+    if all_b is not None and peak is not None:
+        doc.add(_peak_text(all_b, peak), '')
+
+
+def _peak_text(all_b: dict, peak: dict) -> str:
+    """The sum-priced and the peak-priced fuel MPC with every eq 17 bound, against the least excursion."""
+    def run(r):
+        return (f"{length(r['eq17_violation_m'])} ({_ratio(r.get('eq17_violation_ratio'))} x the least within the "
+                f"bound's horizon, {_ratio(r.get('eq17_violation_ratio_at_settle'))} x the least by its own settle "
+                f"time), settle {_time(r['settle_time_s'])}, {speed(r['delta_v_m_s'])}")
+    return ("Priced on the sum of the violations, the plan spreads them; priced on each bound's peak "
+            "(`mpc_fuel_eq17_peak`, `bound_slack: peak`), the shrinking-horizon plan minimises the manoeuvre's "
+            f"excursion itself. Excursion: sum-priced {run(all_b)}; peak-priced {run(peak)}.")
 
 
 def _robustness_section(doc, results):
