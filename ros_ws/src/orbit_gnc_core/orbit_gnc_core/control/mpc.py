@@ -50,6 +50,7 @@ from .step_input import step_vector
 from .terminal import POSITION_OUTPUT, choose_gain_scale, dual_mode_prediction
 
 M_PER_KM = 1000.0
+_NDARRAY, _F64 = np.ndarray, np.dtype(np.float64)
 ACCEPTED = {'solved', 'solved inaccurate'}
 TERMINALS = ('none', 'riccati')     # the paper's form | terminal LQR and cost (stable)
 SOFT_MODES = ('fallback', 'l1')     # hard QP, then the soft fallback QP | the exact-penalty QP
@@ -82,6 +83,7 @@ class _Fused(NamedTuple):
     warm: np.ndarray     # the warm start buffer (also passed when there is no plan yet)
     qp: object           # the osqp_capi.CApiQp (kept alive with its solver)
     buffers: tuple       # every array the row points into, kept alive with it
+    names: dict          # OSQP's status strings by status_val, as the steps meet them
 
 
 class _Coords:
@@ -215,7 +217,7 @@ class MpcController:
                        y_hi=self._y_hi_km, lower=self._l_hard, upper=self._u_hard, inf=np.array([hard.inf]),
                        q=self._q_buf, warm=np.empty(self._n_w), u_max=self.u_max_N)
         row = step_row(c_api(), qp, **buffers)
-        return _Fused(row, buffers['warm'], qp, tuple(buffers.values()))
+        return _Fused(row, buffers['warm'], qp, tuple(buffers.values()), {})
 
     def _build_coords(self, c: _Coords):
         n_w, n_y = self._n_w, self._n_y
@@ -338,11 +340,11 @@ class MpcController:
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
         """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
         t0 = time.perf_counter()
+        if self._fused is not None and (self.soft != 'l1' or (self._plan is not None and self._kept)):
+            return self._command_fused(t0, x_hill, a_dist_hill)
         x = step_vector(x_hill, 6)
         a = self._no_dist if a_dist_hill is None else step_vector(a_dist_hill, 3)
         use_a = self.feedforward and a_dist_hill is not None
-        if self._fused is not None and (self.soft != 'l1' or (self._plan is not None and self._kept)):
-            return self._command_fused(t0, x, a, use_a)
         if not load_state(x, a, use_a, self._xd):
             return self._fallback(t0, 'non_finite_state', {})
         y_free = self._y_free
@@ -378,26 +380,52 @@ class MpcController:
             out = self._solve(order[1], q, lo, hi, t0, last=True, hard_first=hard_first)
         return out
 
-    def _command_fused(self, t0, x, a, use_a) -> ControlOutput:
+    def _command_fused(self, t0, x_hill, a_dist_hill) -> ControlOutput:
         """The paper form's hard QP in one compiled call (``mpc_fused.hard_step``), then, if
-        OSQP rejects it, the same fallback chain as :meth:`_solve` (same values, same order)."""
+        OSQP rejects it, the same fallback chain as :meth:`_solve` (same values, same order).
+
+        The accepted step is written out here, as ``_hard_accepted`` and ``_accept_clipped``
+        would (the paper form has no terminal set): at Np 10 OSQP's own time is 7-10 us, and
+        each call in this path is a percent of it (``docs/leo_mpc_overhead.md``)."""
+        # step_vector's check written out (a call is 0.1 us here)
+        x = x_hill if (type(x_hill) is _NDARRAY and x_hill.dtype == _F64 and x_hill.shape == (6,)
+                       and x_hill.flags.c_contiguous) else step_vector(x_hill, 6)
+        if a_dist_hill is None:
+            a, flags = self._no_dist, 0
+        else:
+            a = a_dist_hill if (type(a_dist_hill) is _NDARRAY and a_dist_hill.dtype == _F64
+                                and a_dist_hill.shape == (3,) and a_dist_hill.flags.c_contiguous) \
+                else step_vector(a_dist_hill, 3)
+            flags = FLAG_USE_A if self.feedforward else 0
         f = self._fused
         plan = self._plan
+        if plan is None:
+            plan = f.warm
+        else:
+            flags |= FLAG_HAVE_PLAN
         w = np.empty(self._n_w)
         u = np.empty(3)
-        flags = (FLAG_USE_A if use_a else 0) | (0 if plan is None else FLAG_HAVE_PLAN)
-        code, status, iters, run_time, active = hard_step(f.row, x, a, f.warm if plan is None else plan,
-                                                          w, u, flags)
+        code, status, iters, run_time, active = hard_step(f.row, x, a, plan, w, u, flags)
         if code == STEP_NOT_FINITE:
             return self._fallback(t0, 'non_finite_state', {})
         self.stats['solves'] += 1
-        info = {'solver_status': f.qp.status_name(status), 'iterations': iters,
-                'osqp_run_time_ms': 1e3 * run_time}
-        if code == STEP_SOLVED:
-            return self._hard_accepted(w, active, t0, info, u)
-        n_w = self._n_w
-        return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
-                                t0, info, True)
+        name = f.names.get(status)
+        if name is None:
+            name = f.names[status] = f.qp.status_name(status)
+        info = {'solver_status': name, 'iterations': iters, 'osqp_run_time_ms': 1e3 * run_time}
+        if code != STEP_SOLVED:
+            n_w = self._n_w
+            return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
+                                    t0, info, True)
+        info['active_constraints'] = active
+        if self.soft == 'l1':
+            info['max_slack_m'] = 0.0
+        self._plan = w
+        self._kept = True
+        self._soft_slack = None
+        info['osqp_interface'] = self.osqp_interface
+        info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
+        return ControlOutput(u, 'ok', info)
 
     def _solve(self, c: _Coords, q, lo, hi, t0, last: bool, hard_first: bool = True):
         """The chain in coordinates ``c``: the hard QP, then the soft fallback or the L1 QP

@@ -14,9 +14,11 @@ _F64 = np.dtype(np.float64)
 
 
 def step_vector(v, n: int) -> np.ndarray:
-    """``v`` as a C-contiguous float64 (n,) array: itself when it is one (the per-step case;
-    ``is`` on the dtype: 0.1 us, ``==`` 0.4 us), else converted."""
-    if type(v) is np.ndarray and v.dtype is _F64 and v.shape == (n,) and v.flags.c_contiguous:
+    """``v`` as a C-contiguous float64 (n,) array: itself when it is one (the per-step case), else
+    converted. The dtype is compared with ``==``: the plant's compiled frames return float64 arrays
+    whose dtype is another instance than ``np.dtype(np.float64)``, so ``is`` sent every step to the
+    conversion (0.28 us a vector, against 0.03 us for the comparison)."""
+    if type(v) is np.ndarray and v.dtype == _F64 and v.shape == (n,) and v.flags.c_contiguous:
         return v
     return np.ascontiguousarray(v, dtype=np.float64).reshape(n)
 
