@@ -109,6 +109,43 @@ def test_the_paper_form_takes_the_fused_step_on_the_c_api(monkeypatch):
     assert MpcController(*args)._fused is None
 
 
+def _odd(x):
+    """x as other inputs a caller may send: numba's dispatch refuses each, the step converts it."""
+    readonly = x.copy()
+    readonly.flags.writeable = False
+    return {'list': x.tolist(), 'tuple': tuple(x), 'float32': x.astype(np.float32), 'big_endian': x.astype('>f8'),
+            'strided': np.repeat(x, 2)[::2], 'readonly': readonly, 'row': x[None, :]}
+
+
+def test_the_fused_step_takes_every_input_the_python_path_takes(monkeypatch):
+    """The fused step passes the state and disturbance to the compiled call as they come (its
+    dispatch checks the type, the step the length). Any other input is converted and gives the
+    Python interface's command, bit for bit; a wrong length is refused with ValueError as there."""
+    from orbit_gnc_core.control.factory import make_position_controller
+
+    x = np.array([1000.0, -800.0, 300.0, 0.1, 0.0, -0.2])
+    d = np.array([1e-6, -2e-6, 3e-7])
+    sc = load_scenario('leo_mpc')
+
+    def commands(interface, x_in, d_in):
+        monkeypatch.setenv('ORBIT_GNC_OSQP_INTERFACE', interface)
+        c = make_position_controller(sc, 'mpc')
+        return [c.command(60.0 * k, x_in, d_in).u_hill_N for k in range(3)], c
+
+    for name, x_odd in (('ndarray', x), *_odd(x).items()):
+        for name_d, d_odd in (('ndarray', d), *_odd(d).items()):
+            ref, c_py = commands('python', x_odd, d_odd)   # float32 rounds: the same values both ways
+            got, c = commands('c_api', x_odd, d_odd)
+            assert c._fused is not None and c_py._fused is None
+            assert all(np.array_equal(g, r) for g, r in zip(got, ref)), (name, name_d)
+    monkeypatch.setenv('ORBIT_GNC_OSQP_INTERFACE', 'c_api')
+    c = make_position_controller(sc, 'mpc')
+    with pytest.raises(ValueError):
+        c.command(0.0, x[:5], d)
+    with pytest.raises(ValueError):
+        c.command(0.0, x, d[:2])
+
+
 def test_unknown_interface_or_setting_is_refused():
     P, A = sp.eye(2, format='csc'), sp.eye(2, format='csc')
     with pytest.raises(ValueError, match="OSQP interface 'cuda' is invalid"):

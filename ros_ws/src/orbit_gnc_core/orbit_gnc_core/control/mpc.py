@@ -39,8 +39,8 @@ import scipy.sparse as sp
 from ..validation import (ParameterError, require_bounds, require_choice, require_int_range,
                           require_positive, require_vector, require_weight_matrix)
 from .cw_model import DiscreteCW
-from .mpc_fused import (ACTIVE_TOL, FLAG_HAVE_PLAN, FLAG_USE_A, STEP_NOT_FINITE, STEP_SOLVED, hard_step, matvec,
-                        shift_plan, step_row)
+from .mpc_fused import (ACTIVE_TOL, FLAG_HAVE_PLAN, FLAG_PLAN_1, FLAG_USE_A, STEP_BAD_SHAPE, STEP_NOT_FINITE,
+                        STEP_SOLVED, hard_step, matvec, shift_plan, step_row)
 from .mpc_kernels import clipped_moves, load_state, output_bounds
 from .osqp_capi import c_api
 from .osqp_problem import OsqpProblem
@@ -50,7 +50,6 @@ from .step_input import step_vector
 from .terminal import POSITION_OUTPUT, choose_gain_scale, dual_mode_prediction
 
 M_PER_KM = 1000.0
-_NDARRAY, _F64 = np.ndarray, np.dtype(np.float64)
 ACCEPTED = {'solved', 'solved inaccurate'}
 TERMINALS = ('none', 'riccati')     # the paper's form | terminal LQR and cost (stable)
 SOFT_MODES = ('fallback', 'l1')     # hard QP, then the soft fallback QP | the exact-penalty QP
@@ -80,7 +79,7 @@ class _Fused(NamedTuple):
     """What the compiled hard step (``mpc_fused.hard_step``) needs besides the step's values."""
 
     row: np.ndarray      # mpc_fused.step_row: the C functions, the solver, the buffers' addresses
-    warm: np.ndarray     # the warm start buffer (also passed when there is no plan yet)
+    plans: tuple         # the two plan buffers: the controller's plan is one of them after a fused step
     qp: object           # the osqp_capi.CApiQp (kept alive with its solver)
     buffers: tuple       # every array the row points into, kept alive with it
     names: dict          # OSQP's status strings by status_val, as the steps meet them
@@ -170,6 +169,7 @@ class MpcController:
         self.soft_penalty = require_positive('controller.mpc.soft_penalty', soft_penalty)
         self.terminal = require_choice('controller.mpc.terminal', terminal, set(TERMINALS))
         self.soft = require_choice('controller.mpc.soft', soft, set(SOFT_MODES))
+        self._l1 = self.soft == 'l1'      # read every step
         self.terminal_region_m = require_positive('controller.mpc.terminal_region_m', terminal_region_m)
         self.l1_penalty = require_positive('controller.mpc.l1_penalty', l1_penalty)
         self.terminal_controller = None   # the stable form's TerminalController
@@ -183,7 +183,7 @@ class MpcController:
 
     # -- set-up (once) ------------------------------------------------------
     def _build(self, q, r):
-        self._lin = None          # the stable form's linear cost map on [x; d] (paper form: _gq)
+        self._lin = None          # the stable form's linear cost map on [x; d] (paper form: _gqf)
         self._end_map = None      # the stable form's x_Np map
         if self.terminal == 'none':
             self._build_paper(q, r)
@@ -213,11 +213,12 @@ class MpcController:
         if self._lin is not None or hard.interface != 'c_api':
             return None
         qp = hard.c_api_problem
-        buffers = dict(xd=self._xd, f_km=self._f_km, gq=self._gq, y_free=self._y_free, y_lo=self._y_lo_km,
+        buffers = dict(xd=self._xd, f_km=self._f_km, gqf=self._gqf, y_free=self._y_free, y_lo=self._y_lo_km,
                        y_hi=self._y_hi_km, lower=self._l_hard, upper=self._u_hard, inf=np.array([hard.inf]),
-                       q=self._q_buf, warm=np.empty(self._n_w), u_max=self.u_max_N)
+                       q=self._q_buf, warm=np.empty(self._n_w), u_max=self.u_max_N,
+                       plan_0=np.empty(self._n_w), plan_1=np.empty(self._n_w))
         row = step_row(c_api(), qp, **buffers)
-        return _Fused(row, buffers['warm'], qp, tuple(buffers.values()), {})
+        return _Fused(row, (buffers['plan_0'], buffers['plan_1']), qp, tuple(buffers.values()), {})
 
     def _build_coords(self, c: _Coords):
         n_w, n_y = self._n_w, self._n_y
@@ -254,7 +255,9 @@ class MpcController:
         hess = g_km.T @ q_bar @ g_km + r_w
         self._cost_scale = float(np.max(np.abs(np.diag(hess))))
         self._p = hess / self._cost_scale
-        self._gq = g_km.T @ q_bar / self._cost_scale       # q = _gq @ y_free
+        # q = G' Qbar y_free / scale = (G' Qbar F / scale) [x; d]: one product of n_w x 9 entries
+        # per step, not n_w x n_y
+        self._gqf = np.ascontiguousarray((g_km.T @ q_bar / self._cost_scale) @ self._f_km)
         self._g_km = g_km
         self._y_lo_km = np.tile(self.y_min_m, self.n_pred) / M_PER_KM
         self._y_hi_km = np.tile(self.y_max_m, self.n_pred) / M_PER_KM
@@ -338,10 +341,76 @@ class MpcController:
 
     # -- each step ----------------------------------------------------------
     def command(self, t_s: float, x_hill, a_dist_hill=None) -> ControlOutput:
-        """Solve for the next thrust [N] from the measured Hill state (m, m/s)."""
+        """Solve for the next thrust [N] from the measured Hill state (m, m/s).
+
+        The paper form on OSQP's C API takes its hard QP in one compiled call
+        (``mpc_fused.hard_step``), written out here: at Np 10 OSQP's own time is 7-10 us, and
+        each call on this path is a percent of it (``docs/leo_mpc_overhead.md``). The other
+        forms, and a fused step that OSQP rejects, go on in :meth:`_command_python`."""
         t0 = time.perf_counter()
-        if self._fused is not None and (self.soft != 'l1' or (self._plan is not None and self._kept)):
-            return self._command_fused(t0, x_hill, a_dist_hill)
+        f = self._fused
+        if f is None or (self._l1 and (self._plan is None or not self._kept)):
+            return self._command_python(t0, x_hill, a_dist_hill)
+        if a_dist_hill is None:
+            a, flags = self._no_dist, 0
+        else:
+            a, flags = a_dist_hill, (FLAG_USE_A if self.feedforward else 0)
+        plan = self._plan
+        plan_0, plan_1 = f.plans
+        if plan is plan_1:
+            flags |= FLAG_HAVE_PLAN | FLAG_PLAN_1
+        elif plan is not None:
+            if plan is not plan_0:        # a plan of the Python path (fallback, shifted): into buffer 0
+                plan_0[:] = plan
+            flags |= FLAG_HAVE_PLAN
+        u = np.empty(3)
+        # the vectors as they come: numba's dispatch checks their type, the step their length
+        try:
+            code, status, iters, run_time, active = hard_step(f.row, x_hill, a, u, flags)
+        except TypeError:
+            code = STEP_BAD_SHAPE
+        if code == STEP_BAD_SHAPE:      # converted (a fresh writable copy), or ValueError
+            x, a = np.array(step_vector(x_hill, 6)), np.array(step_vector(a, 3))
+            code, status, iters, run_time, active = hard_step(f.row, x, a, u, flags)
+        if code != STEP_SOLVED:
+            return self._fused_rejected(t0, code, status, iters, run_time)
+        self.stats['solves'] += 1
+        # as _hard_accepted then _accept_clipped (the paper form has no terminal set); the new
+        # plan is in the other buffer, the one the last plan is not in
+        self._plan = plan_0 if flags & FLAG_PLAN_1 else plan_1
+        self._kept = True
+        self._soft_slack = None
+        name = f.names.get(status) or self._status_name(status)
+        if self._l1:
+            info = {'solver_status': name, 'iterations': iters, 'osqp_run_time_ms': 1e3 * run_time,
+                    'active_constraints': active, 'max_slack_m': 0.0, 'osqp_interface': self.osqp_interface}
+        else:
+            info = {'solver_status': name, 'iterations': iters, 'osqp_run_time_ms': 1e3 * run_time,
+                    'active_constraints': active, 'osqp_interface': self.osqp_interface}
+        info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
+        return ControlOutput(u, 'ok', info)
+
+    def _status_name(self, status: int) -> str:
+        """OSQP's status string of the fused step's last solve (kept for the next steps)."""
+        f = self._fused
+        name = f.names[status] = f.qp.status_name(status)
+        return name
+
+    def _fused_rejected(self, t0, code, status, iters, run_time) -> ControlOutput:
+        """A fused step that did not end in an accepted plan: a non-finite state, or OSQP's
+        status not accepted (then the same fallback chain as :meth:`_solve`)."""
+        if code == STEP_NOT_FINITE:
+            return self._fallback(t0, 'non_finite_state', {})
+        self.stats['solves'] += 1
+        info = {'solver_status': self._status_name(status), 'iterations': iters,
+                'osqp_run_time_ms': 1e3 * run_time}
+        n_w = self._n_w
+        return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
+                                t0, info, True)
+
+    def _command_python(self, t0, x_hill, a_dist_hill) -> ControlOutput:
+        """The step without the compiled call: the stable form, the Python interface, and the
+        L1 form's steps away from a plan that kept the bounds."""
         x = step_vector(x_hill, 6)
         a = self._no_dist if a_dist_hill is None else step_vector(a_dist_hill, 3)
         use_a = self.feedforward and a_dist_hill is not None
@@ -358,9 +427,9 @@ class MpcController:
         # 10^3-10^4 iterations; the hard plan is its solution whenever the penalty is exact).
         kept = self._plan is not None and self._kept
         if self._lin is None:
-            matvec(self._gq, y_free, self._q_buf)
+            matvec(self._gqf, self._xd, self._q_buf)
             return self._solve(self._coords[0], self._q_buf, lo, hi, t0, last=True,
-                               hard_first=self.soft != 'l1' or kept)
+                               hard_first=not self._l1 or kept)
         q = self._lin @ self._xd
         w = self._w_free @ self._xd
         w_max = float(np.max(np.abs(w)))
@@ -369,63 +438,16 @@ class MpcController:
             if np.all(gw >= lo) and np.all(gw <= hi):
                 self.stats['solves'] += 1
                 info = {'solver_status': 'unconstrained', 'iterations': 0, 'osqp_run_time_ms': 0.0}
-                if self.soft == 'l1':
+                if self._l1:
                     info['max_slack_m'] = 0.0
                 return self._accept_clipped(w, t0, 'ok', info)
         near = w_max <= WHITE_MAX_W
         order = self._coords if near else self._coords[::-1]
-        hard_first = self.soft != 'l1' or (near and kept)
+        hard_first = not self._l1 or (near and kept)
         out = self._solve(order[0], q, lo, hi, t0, last=False, hard_first=hard_first)
         if out is None:
             out = self._solve(order[1], q, lo, hi, t0, last=True, hard_first=hard_first)
         return out
-
-    def _command_fused(self, t0, x_hill, a_dist_hill) -> ControlOutput:
-        """The paper form's hard QP in one compiled call (``mpc_fused.hard_step``), then, if
-        OSQP rejects it, the same fallback chain as :meth:`_solve` (same values, same order).
-
-        The accepted step is written out here, as ``_hard_accepted`` and ``_accept_clipped``
-        would (the paper form has no terminal set): at Np 10 OSQP's own time is 7-10 us, and
-        each call in this path is a percent of it (``docs/leo_mpc_overhead.md``)."""
-        # step_vector's check written out (a call is 0.1 us here)
-        x = x_hill if (type(x_hill) is _NDARRAY and x_hill.dtype == _F64 and x_hill.shape == (6,)
-                       and x_hill.flags.c_contiguous) else step_vector(x_hill, 6)
-        if a_dist_hill is None:
-            a, flags = self._no_dist, 0
-        else:
-            a = a_dist_hill if (type(a_dist_hill) is _NDARRAY and a_dist_hill.dtype == _F64
-                                and a_dist_hill.shape == (3,) and a_dist_hill.flags.c_contiguous) \
-                else step_vector(a_dist_hill, 3)
-            flags = FLAG_USE_A if self.feedforward else 0
-        f = self._fused
-        plan = self._plan
-        if plan is None:
-            plan = f.warm
-        else:
-            flags |= FLAG_HAVE_PLAN
-        w = np.empty(self._n_w)
-        u = np.empty(3)
-        code, status, iters, run_time, active = hard_step(f.row, x, a, plan, w, u, flags)
-        if code == STEP_NOT_FINITE:
-            return self._fallback(t0, 'non_finite_state', {})
-        self.stats['solves'] += 1
-        name = f.names.get(status)
-        if name is None:
-            name = f.names[status] = f.qp.status_name(status)
-        info = {'solver_status': name, 'iterations': iters, 'osqp_run_time_ms': 1e3 * run_time}
-        if code != STEP_SOLVED:
-            n_w = self._n_w
-            return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],
-                                    t0, info, True)
-        info['active_constraints'] = active
-        if self.soft == 'l1':
-            info['max_slack_m'] = 0.0
-        self._plan = w
-        self._kept = True
-        self._soft_slack = None
-        info['osqp_interface'] = self.osqp_interface
-        info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
-        return ControlOutput(u, 'ok', info)
 
     def _solve(self, c: _Coords, q, lo, hi, t0, last: bool, hard_first: bool = True):
         """The chain in coordinates ``c``: the hard QP, then the soft fallback or the L1 QP
