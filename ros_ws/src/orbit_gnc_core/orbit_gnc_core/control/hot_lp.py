@@ -181,10 +181,10 @@ def shifted_basis(lp, prev, cols, rows):
     """``prev``'s basis (HiGHS's column and row statuses) moved one step on, as a basis of ``lp``;
     None unless ``prev`` is ``lp`` one step longer (the same model, form and sides).
 
-    The first step's columns (w+_0, w-_0, z_1, its slacks unless they are the plan's peak slacks) and rows (its dynamics and bound rows)
-    are left out. A basis needs one basic variable per row, and the first step may have held one
-    or two more basic columns than rows (a first move off its bounds). Then that many rows'
-    logicals are made basic, the last steps' first. With one too few, the last basic moves are
+    The first step's columns (w+_0, w-_0, z_1, its slacks unless they are the plan's peak slacks)
+    and rows (its dynamics and bound rows) are left out. A basis needs one basic variable per
+    row, and the first step may have held one or two more basic columns than rows (a first move
+    off its bounds). Then that many rows' logicals are made basic, the last steps' first. With one too few, the last basic moves are
     set to their lower bound. HiGHS replaces any column that leaves the basis matrix singular.
     """
     m, n = prev.n, lp.n

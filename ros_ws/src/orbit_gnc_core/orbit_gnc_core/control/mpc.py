@@ -454,7 +454,7 @@ class MpcController:
         (``soft: l1`` goes straight to its QP unless ``hard_first``).
 
         Returns None on failure unless ``last`` (then the shifted plan or zero thrust)."""
-        if self.soft == 'l1' and not hard_first:
+        if self._l1 and not hard_first:
             self.stats['solves'] += 1
             info = {'solver_status': 'not tried', 'iterations': 0, 'osqp_run_time_ms': 0.0}
             return self._solve_l1(c, q, lo, hi, t0, info, last)
@@ -472,17 +472,16 @@ class MpcController:
                 return self._hard_accepted(w_clipped, active, t0, info)
         return self._after_hard(c, q, lo, hi, t0, info, last)
 
-    def _hard_accepted(self, w_clipped, active: int, t0, info, u=None) -> ControlOutput:
-        """The hard QP's plan (clipped), with ``active`` constraints: the step's command
-        (``u``: its first move in N, when the compiled step formed it)."""
+    def _hard_accepted(self, w_clipped, active: int, t0, info) -> ControlOutput:
+        """The hard QP's plan (clipped), with ``active`` constraints: the step's command."""
         info['active_constraints'] = active
-        if self.soft == 'l1':
+        if self._l1:
             info['max_slack_m'] = 0.0
-        return self._accept_clipped(w_clipped, t0, 'ok', info, u)
+        return self._accept_clipped(w_clipped, t0, 'ok', info)
 
     def _after_hard(self, c, q, lo, hi, t0, info, last):
         """The hard QP was rejected: the L1 QP (``soft: l1``) or the soft fallback."""
-        if self.soft == 'l1':
+        if self._l1:
             return self._solve_l1(c, q, lo, hi, t0, info, last)
         return self._solve_soft(c, q, lo, hi, t0, info, last)
 
@@ -538,7 +537,7 @@ class MpcController:
     def _accept(self, w, t0, status, info):
         return self._accept_clipped(np.minimum(np.maximum(w, -1.0), 1.0), t0, status, info)
 
-    def _accept_clipped(self, w, t0, status, info, u=None):
+    def _accept_clipped(self, w, t0, status, info):
         self._plan = w
         self._kept = status == 'ok'   # the plan keeps every bound
         self._soft_slack = None   # set again by the soft path when it was the one accepted
@@ -551,7 +550,7 @@ class MpcController:
             info['terminal_set'] = bool(x_end @ tc.P @ x_end <= tc.alpha)
         info['osqp_interface'] = self.osqp_interface
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
-        return ControlOutput(self.u_max_N * w[:3] if u is None else u, status, info)
+        return ControlOutput(self.u_max_N * w[:3], status, info)
 
     def _fallback(self, t0, reason, info):
         self.stats['fallbacks'] += 1
