@@ -149,20 +149,26 @@ def test_the_stable_mpc_is_on_the_frontier_and_through_every_disturbance_case(re
         assert run['settle_time_s'] is not None and run['fuel_ratio'] is not None, name
         assert f'`{name}`' in text
     rob = res['robustness']
-    assert set(rob['cases']) == {'mpc', 'mpc_stable'}
+    assert set(rob['cases']) == {'mpc', 'mpc_stable', 'mpc_fuel_eq17_peak'}
+    assert rob['kinds'] == {'mpc': 'mpc', 'mpc_stable': 'mpc', 'mpc_fuel_eq17_peak': 'mpc_fuel'}
     expected = list(leo_robustness.disturbance_cases(report['sc']))
     for name, rows in rob['cases'].items():
         assert [r['case'] for r in rows] == expected, name
     assert all(r['converged'] for r in rob['cases']['mpc_stable'])
+    assert all(r['converged'] for r in rob['cases']['mpc_fuel_eq17_peak'])
     assert not all(r['converged'] for r in rob['cases']['mpc'])    # a lost first command knocks it over
     section = text.split('## The stable MPC under disturbances')[1].split('\n## ')[0]
-    for case in expected:
-        assert section.count(f'| `{case}` |') == 1, case
+    for case in expected:      # once in the paper / stable table, once in the fuel MPC's
+        assert section.count(f'| `{case}` |') == 2, case
     # The nominal case is the frontier's run: the same scenario through the same loop.
     nominal, run = rob['cases']['mpc_stable'][0], res['runs']['mpc_stable']
     assert nominal['settle_time_s'] == run['settle_time_s']
     assert nominal['delta_v_m_s'] == pytest.approx(run['delta_v_m_s'], rel=1e-9)
-    assert set(rob['violation_over_time']) == {'mpc', 'mpc_stable'}
+    assert set(rob['violation_over_time']) == {'mpc', 'mpc_stable', 'mpc_fuel_eq17_peak'}
+    # the peak-priced fuel MPC's nominal case is its experiment run too
+    nominal, run = rob['cases']['mpc_fuel_eq17_peak'][0], res['runs']['mpc_fuel_eq17_peak']
+    assert nominal['settle_time_s'] == run['settle_time_s']
+    assert nominal['max_violation_m'] == pytest.approx(run['eq17_violation_m'], rel=1e-9)
 
 
 def test_a_position_figure_of_diverged_runs_only_is_drawn(report, tmp_path):

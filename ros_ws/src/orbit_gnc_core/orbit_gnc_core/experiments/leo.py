@@ -46,7 +46,7 @@ STABLE_SCENARIO = 'leo_mpc_stable'   # its controller.mpc options make the stabl
 STABLE_OPTIONS = ('terminal', 'soft')   # what leo_mpc_stable.yaml sets over leo.yaml
 FUEL_PEAK_SCENARIO = 'leo_mpc_fuel_peak'   # the fuel MPC priced on each bound's peak violation
 FUEL_PEAK_OPTIONS = ('bound_slack', 'bound_penalty_m_s_per_m', 'terminal_penalty_m_s_per_m')
-ROBUSTNESS_RUNS = ('mpc', 'mpc_stable')   # the MPCs flown through the disturbance cases
+ROBUSTNESS_RUNS = ('mpc', 'mpc_stable', 'mpc_fuel_eq17_peak')   # flown through the disturbance cases
 
 
 def stable_mpc_options() -> dict:
@@ -198,30 +198,33 @@ def run_experiment(sc: dict, sweep: bool = True, progress: bool = True,
     bounds['lqr_first_command_N'] = lqr_first_commands(sc)
     return {'scenario': sc['name'], 'parameters': _parameters(sc), 'bounds': bounds,
             'runs': runs, 'skipped_runs': skipped,
-            'robustness': robustness({n: plan[n][0] for n in ROBUSTNESS_RUNS if n in plan}, progress),
+            'robustness': robustness({n: plan[n] for n in ROBUSTNESS_RUNS if n in plan}, progress),
             'environment': {'python': platform.python_version()}, '_traj': trajectories}
 
 
-def robustness(scenarios: dict, progress: bool = False) -> dict:
-    """Each MPC ({run name: its scenario}) through ``leo_robustness``'s disturbance cases.
+def robustness(runs: dict, progress: bool = False) -> dict:
+    """Each controller ({run name: (its scenario, its kind)}) through ``leo_robustness``'s
+    disturbance cases.
 
     Returns {'cases': {run: [row dicts]}, 'violation_over_time': {run: [[t_s, m], ...]} (the
-    nominal case's largest eq 17 violation per 600 s window), and 'case_kinds' (what each kind
-    of case does)}."""
+    nominal case's largest eq 17 violation per 600 s window), 'kinds' ({run: controller kind})
+    and 'case_kinds' (what each kind of case does)}."""
     bar = None
     if progress:
         from tqdm import tqdm
-        n = sum(len(leo_robustness.disturbance_cases(case)) for case in scenarios.values())
+        n = sum(len(leo_robustness.disturbance_cases(case, kind)) for case, kind in runs.values())
         bar = tqdm(total=n, unit='case', leave=False)
-    out = {'cases': {}, 'violation_over_time': {}, 'case_kinds': dict(leo_robustness.CASE_KINDS)}
-    for name, case in scenarios.items():
-        pairs = leo_robustness.disturbance_table(case, keep=True, progress=bar)
+    out = {'cases': {}, 'violation_over_time': {}, 'kinds': {}, 'case_kinds': dict(leo_robustness.CASE_KINDS)}
+    for name, (case, kind) in runs.items():
+        pairs = leo_robustness.disturbance_table(case, keep=True, progress=bar, kind=kind)
         out['cases'][name] = [row.as_dict() for row, _ in pairs]
+        out['kinds'][name] = kind
         nominal = next(traj for row, traj in pairs if row.case == 'nominal')
         out['violation_over_time'][name] = [list(p) for p in leo_robustness.violation_over_time(case, nominal)]
     if bar is not None:
         bar.close()
     return out
+
 
 def _run_metrics(sc, case, kind, traj) -> dict:
     e = earth_constants(sc.get('constants'))

@@ -572,8 +572,9 @@ def _robustness_section(doc, results):
                       'delta-v': "from the thrusters' applied force over the whole run",
                       'max eq 17 violation': "the largest distance of any position outside eq 17's box",
                       'final error': 'the position error at the end of the run'}, align='llrrrlrrrr')
+    _other_robustness_tables(doc, rob, [n for n in rob['cases'] if n not in ('mpc', 'mpc_stable')])
     series = rob['violation_over_time']
-    names = [n for n in ('mpc', 'mpc_stable') if n in series]
+    names = list(series)
     n_win = min(len(series[n]) for n in names)
     shown = min(n_win, 12)
     rows = [[_time(series[names[0]][i][0])] + [length(series[n][i][1]) for n in names] for i in range(shown)]
@@ -591,6 +592,20 @@ def _robustness_section(doc, results):
         doc.add(f"No manoeuvre from this start to rest within {number(least['orbits'])} orbits stays closer to the box "
                 f"than {length(least['violation_m'])} (LP, physical bounds; its least delta-v "
                 f"{speed(least['delta_v_m_s'])}). The nominal runs: {got}.", '')
+
+
+def _other_robustness_tables(doc, rob, names):
+    """One table per other controller flown through the same disturbance cases (the peak-priced
+    fuel MPC)."""
+    for name in names:
+        rows = rob['cases'][name]
+        ok = sum(r['converged'] for r in rows)
+        doc.add(f"`{name}` ({RUN_DESCRIPTIONS.get(name, name)}), controller `{rob.get('kinds', {}).get(name, '?')}`, "
+                f"through the same cases: converged in {ok} of {len(rows)}.", '')
+        doc.table(['case', 'converged', 'settle', 'delta-v', 'max eq 17 violation', 'final error'],
+                  [[f"`{r['case']}`", 'yes' if r['converged'] else '**no**', _time(r['settle_time_s']),
+                    speed(r['delta_v_m_s']), length(r['max_violation_m']), length(r['final_error_m'])] for r in rows],
+                  align='llrrrr')
 
 
 def _lqr_section(doc, results):

@@ -1,7 +1,8 @@
 """Robustness of the LEO MPCs: disturbance cases and the horizon/sample-time grid, in-process.
 
-``disturbance_table(sc)`` runs one MPC (the scenario's ``controller.mpc``) through the
-cases of issue 11 and returns one row per case: converged, settle time, delta-v, the
+``disturbance_table(sc)`` runs one controller (the scenario's ``controller.kind``, or the
+``kind`` given: the quadratic MPC ``mpc``, the fuel MPC ``mpc_fuel``) through the cases of
+issue 11 and returns one row per case: converged, settle time, delta-v, the
 largest eq 17 bound violation, the final and the largest position error.
 
 - ``drop_k``: the first k commands never reach the plant (zero thrust); the controller
@@ -23,7 +24,7 @@ The loop is :func:`orbit_gnc_core.leo.simulation.run_closed_loop`'s, with wrappe
 around the plant, the controller and its disturbance model, never edits of them;
 :func:`run_case` with no perturbation equals ``run_closed_loop`` bit for bit (tested).
 
-    python -m orbit_gnc_core.experiments.leo_robustness [--scenario leo_mpc leo_mpc_stable] [--grid]
+    python -m orbit_gnc_core.experiments.leo_robustness [--scenario leo_mpc leo_mpc_stable leo_mpc_fuel_peak] [--grid]
 """
 from __future__ import annotations
 
@@ -51,6 +52,11 @@ STEPS_K = (1, 2, 5)
 def build_mpc(sc: dict) -> MpcController:
     """The scenario's quadratic MPC, with every ``controller.mpc`` key (terminal, soft included)."""
     return make_position_controller(sc, 'mpc')   # the one place that maps the YAML to a controller
+
+
+def build_controller(sc: dict, kind: str | None = None):
+    """The scenario's ``kind`` controller (default: its ``controller.kind``)."""
+    return make_position_controller(sc, kind or sc['controller']['kind'])
 
 
 # What each kind of case does (report.md's legend; the module docstring says the same at length).
@@ -191,29 +197,34 @@ def row_of(case: str, sc: dict, traj: Trajectory) -> Row:
 
 
 # -- the tables ---------------------------------------------------------------------
-def disturbance_cases(sc: dict) -> dict:
-    """case name -> (plant, controller, disturbance model) factories' results for ``sc``."""
-    cases = {'nominal': lambda: (None, build_mpc(sc), None)}
+def disturbance_cases(sc: dict, kind: str = 'mpc') -> dict:
+    """case name -> (plant, controller, disturbance model) factories' results for ``sc``, with
+    its ``kind`` controller (``mpc``: the quadratic MPC, ``mpc_fuel``: the fuel MPC)."""
+    def build():
+        return build_controller(sc, kind)
+
+    cases = {'nominal': lambda: (None, build(), None)}
     for k in STEPS_K:
-        cases[f'drop_{k}'] = lambda k=k: (None, CommandOverride(build_mpc(sc), k, 'drop'), None)
-        cases[f'push_{k}'] = lambda k=k: (None, CommandOverride(build_mpc(sc), k, 'push'), None)
+        cases[f'drop_{k}'] = lambda k=k: (None, CommandOverride(build(), k, 'drop'), None)
+        cases[f'push_{k}'] = lambda k=k: (None, CommandOverride(build(), k, 'push'), None)
     cd = sc['spacecraft']['drag_coefficient']
     for name, factor in (('drag_plus20', 1.0 + DRAG_ERROR), ('drag_minus20', 1.0 - DRAG_ERROR)):
         plant_sc = deep_merge(sc, {'spacecraft': {'drag_coefficient': cd * factor}})
-        cases[name] = lambda p=plant_sc: (LeoPlant.from_scenario(p), build_mpc(sc),
+        cases[name] = lambda p=plant_sc: (LeoPlant.from_scenario(p), build(),
                                           DisturbanceModel.from_scenario(sc))
     for axis, label in enumerate('xyz'):
         cases[f'misalign_{label}{MISALIGN_DEG:g}deg'] = lambda a=axis: (MisalignedPlant(sc, MISALIGN_DEG, a),
-                                                                          build_mpc(sc), None)
+                                                                          build(), None)
     return cases
 
 
-def disturbance_table(sc: dict, cases=None, keep=False, progress=None) -> list:
-    """One :class:`Row` per disturbance case (``cases``: a subset of names); ``keep``: (row, traj) pairs.
+def disturbance_table(sc: dict, cases=None, keep=False, progress=None, kind: str = 'mpc') -> list:
+    """One :class:`Row` per disturbance case (``cases``: a subset of names) of the ``kind``
+    controller; ``keep``: (row, traj) pairs.
 
     ``progress``: a tqdm-like bar, told each case's name and advanced by one after it."""
     table = []
-    for name, make in disturbance_cases(sc).items():
+    for name, make in disturbance_cases(sc, kind).items():
         if cases is not None and name not in cases:
             continue
         if progress is not None:
@@ -278,7 +289,8 @@ def violation_markdown(columns: dict, every_s: float = 600.0, until_s: float = 7
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--scenario', nargs='+', default=['leo_mpc', 'leo_mpc_stable'])
+    parser.add_argument('--scenario', nargs='+', default=['leo_mpc', 'leo_mpc_stable'],
+                        help='scenarios, each flown with its controller.kind (mpc or mpc_fuel)')
     parser.add_argument('--grid', action='store_true', help='also the horizon x sample-time grid')
     parser.add_argument('--cases', nargs='*', default=None, help='a subset of the disturbance cases')
     args = parser.parse_args(argv)
@@ -286,7 +298,7 @@ def main(argv=None) -> int:
     for name in args.scenario:
         sc = load_scenario(name)
         print(f'## {name}: disturbance cases\n')
-        pairs = disturbance_table(sc, args.cases, keep=True)
+        pairs = disturbance_table(sc, args.cases, keep=True, kind=sc['controller']['kind'])
         print(markdown([r for r, _ in pairs]) + '\n')
         nominal.update({name: (sc, t) for r, t in pairs if r.case == 'nominal'})
         if args.grid:
