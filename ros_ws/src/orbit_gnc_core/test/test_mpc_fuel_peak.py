@@ -12,7 +12,7 @@ from orbit_gnc_core.control.factory import make_position_controller
 from orbit_gnc_core.control.fuel_lp import FuelLp
 from orbit_gnc_core.experiments.leo import _manoeuvre, output_bound_violation_m
 from orbit_gnc_core.leo.simulation import run_closed_loop
-from orbit_gnc_core.metrics import settle_time_s
+from orbit_gnc_core.metrics import delta_v_m_s, settle_time_s
 from orbit_gnc_core.scenario import deep_merge, load_scenario
 
 DURATION_S = 9600.0     # settles by about 3,000 s; the rest is station keeping
@@ -73,9 +73,9 @@ def test_it_beats_the_sum_priced_form_on_excursion_time_and_fuel(peak):
     summed = deep_merge(sc, {'controller': {'mpc_fuel': {
         'bound_slack': 'per_step', 'bound_penalty_m_s_per_m': 0.1, 'terminal_penalty_m_s_per_m': 0.1}}})
     _, traj_sum, excursion_sum = _fly(summed)
-    mass = sc['spacecraft']['mass_kg']
-    dv = float(np.sum(np.abs(traj.u_hill_N)) * 60.0 / mass)
-    dv_sum = float(np.sum(np.abs(traj_sum.u_hill_N)) * 60.0 / mass)
+    mass, dt = sc['spacecraft']['mass_kg'], sc['simulation']['control_dt_s']
+    dv = delta_v_m_s(traj.t_s, traj.u_hill_N, mass, dt)
+    dv_sum = delta_v_m_s(traj_sum.t_s, traj_sum.u_hill_N, mass, dt)
     assert excursion < 0.9 * excursion_sum, (excursion, excursion_sum)            # 461 against 543 m
     assert settle_time_s(traj.t_s, traj.x_hill) < settle_time_s(traj_sum.t_s, traj_sum.x_hill)
     assert dv < dv_sum, (dv, dv_sum)

@@ -184,8 +184,8 @@ def shifted_basis(lp, prev, cols, rows):
     The first step's columns (w+_0, w-_0, z_1, its slacks unless they are the plan's peak slacks)
     and rows (its dynamics and bound rows) are left out. A basis needs one basic variable per
     row, and the first step may have held one or two more basic columns than rows (a first move
-    off its bounds). Then that many rows' logicals are made basic, the last steps' first. With one too few, the last basic moves are
-    set to their lower bound. HiGHS replaces any column that leaves the basis matrix singular.
+    off its bounds). Then that many rows' logicals are made basic, the last steps' first. With
+    one too few, the last basic moves are set to their lower bound. HiGHS replaces any column that leaves the basis matrix singular.
     """
     m, n = prev.n, lp.n
     if not (lp.soft and prev.soft and m == n + 1 and prev.model is lp.model and prev.sides == lp.sides
@@ -259,10 +259,16 @@ class HotLp:
             iterations += hl.iterations()
         call_ms = 1e3 * (time.perf_counter() - t0)
         own_ms = 1e3 * (hl.run_time_s() - own0_s)
+        return self._result(code, hl.solution, own_ms, call_ms, iterations, restarted)
+
+    def _result(self, code: int, solution, own_ms: float, call_ms: float, iterations: int,
+                restarted: bool = False) -> HotResult:
+        """The HotResult of a run that ended with model status ``code`` (``solution()``: its
+        point, read only when optimal); notes whether its basis is one to start from."""
         status = _STATUS.get(code, 1)
         self.optimal = status == 0
-        x = hl.solution() if status == 0 else None
-        return HotResult(status, x, status_message(code), own_ms, call_ms, iterations, restarted)
+        return HotResult(status, solution() if status == 0 else None, status_message(code), own_ms, call_ms,
+                         iterations, restarted)
 
     def start_from(self, prev: 'HotLp') -> bool:
         """Start the next solve from ``prev``'s last basis moved one step on, when ``prev`` holds
@@ -295,8 +301,5 @@ class HotLp:
         if code == _ITERATION_LIMIT:     # a stalled hot start: solved again from scratch (_finish)
             res = self._finish(code, iterations, self._lp.run_time_s() - own_s, t0)
             return res, self._summary(res)
-        call_ms = 1e3 * (time.perf_counter() - t0)
-        status = _STATUS.get(code, 1)
-        self.optimal = status == 0
-        res = HotResult(status, x if status == 0 else None, status_message(code), 1e3 * own_s, call_ms, iterations)
-        return res, (summary if status == 0 else None)
+        res = self._result(code, lambda: x, 1e3 * own_s, 1e3 * (time.perf_counter() - t0), iterations)
+        return res, (summary if res.status == 0 else None)

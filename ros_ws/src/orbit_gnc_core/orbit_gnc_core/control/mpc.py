@@ -82,7 +82,6 @@ class _Fused(NamedTuple):
     plans: tuple         # the two plan buffers: the controller's plan is one of them after a fused step
     qp: object           # the osqp_capi.CApiQp (kept alive with its solver)
     buffers: tuple       # every array the row points into, kept alive with it
-    names: dict          # OSQP's status strings by status_val, as the steps meet them
 
 
 class _Coords:
@@ -218,7 +217,7 @@ class MpcController:
                        q=self._q_buf, warm=np.empty(self._n_w), u_max=self.u_max_N,
                        plan_0=np.empty(self._n_w), plan_1=np.empty(self._n_w))
         row = step_row(c_api(), qp, **buffers)
-        return _Fused(row, (buffers['plan_0'], buffers['plan_1']), qp, tuple(buffers.values()), {})
+        return _Fused(row, (buffers['plan_0'], buffers['plan_1']), qp, tuple(buffers.values()))
 
     def _build_coords(self, c: _Coords):
         n_w, n_y = self._n_w, self._n_y
@@ -380,7 +379,8 @@ class MpcController:
         self._plan = plan_0 if flags & FLAG_PLAN_1 else plan_1
         self._kept = True
         self._soft_slack = None
-        name = f.names.get(status) or self._status_name(status)
+        qp = f.qp
+        name = qp.status_names.get(status) or qp.status_name(status)   # the cache, without a call
         if self._l1:
             info = {'solver_status': name, 'iterations': iters, 'osqp_run_time_ms': 1e3 * run_time,
                     'active_constraints': active, 'max_slack_m': 0.0, 'osqp_interface': self.osqp_interface}
@@ -390,19 +390,13 @@ class MpcController:
         info['solve_time_ms'] = 1e3 * (time.perf_counter() - t0)
         return ControlOutput(u, 'ok', info)
 
-    def _status_name(self, status: int) -> str:
-        """OSQP's status string of the fused step's last solve (kept for the next steps)."""
-        f = self._fused
-        name = f.names[status] = f.qp.status_name(status)
-        return name
-
     def _fused_rejected(self, t0, code, status, iters, run_time) -> ControlOutput:
         """A fused step that did not end in an accepted plan: a non-finite state, or OSQP's
         status not accepted (then the same fallback chain as :meth:`_solve`)."""
         if code == STEP_NOT_FINITE:
             return self._fallback(t0, 'non_finite_state', {})
         self.stats['solves'] += 1
-        info = {'solver_status': self._status_name(status), 'iterations': iters,
+        info = {'solver_status': self._fused.qp.status_name(status), 'iterations': iters,
                 'osqp_run_time_ms': 1e3 * run_time}
         n_w = self._n_w
         return self._after_hard(self._coords[0], self._q_buf, self._l_hard[n_w:], self._u_hard[n_w:],

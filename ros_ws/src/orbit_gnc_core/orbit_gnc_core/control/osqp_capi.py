@@ -149,17 +149,17 @@ class CApiQp:
         addr, size = ctypes.addressof(self.info), ctypes.sizeof(Info)
         self.info_i32 = np.ctypeslib.as_array((ctypes.c_int32 * (size // 4)).from_address(addr))
         self.info_f64 = np.ctypeslib.as_array((ctypes.c_double * (size // 8)).from_address(addr))
-        self._status_names: dict = {}
+        self.status_names: dict = {}   # status_val -> OSQP's string, as the solves meet them
         self.info_index = np.array([Info.status_val.offset // 4, Info.iter.offset // 4,
                                     Info.run_time.offset // 8], dtype=np.int64)
 
     def status_name(self, status_val: int) -> str:
         """OSQP's status string of ``status_val`` (the last solve's, read once per value)."""
-        name = self._status_names.get(status_val)
+        name = self.status_names.get(status_val)
         if name is None:
             name = self.info.status.decode()
             if self.info.status_val == status_val:
-                self._status_names[status_val] = name
+                self.status_names[status_val] = name
         return name
 
     def update_settings(self, **settings) -> None:

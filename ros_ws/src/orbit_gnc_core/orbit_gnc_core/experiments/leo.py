@@ -325,11 +325,10 @@ def least_eq17_violation(sc: dict) -> dict:
     limits (``bounds.min_violation``; the LP ignores drag and J2), with the least delta-v of
     the plans that achieve it, and that plan's excursion per sample (``plan_t_s``,
     ``plan_excursion_m``: 0 inside the box)."""
-    n, mass, x0, u_max = _manoeuvre(sc)
+    n, _, x0, _ = _manoeuvre(sc)
     dt = sc['simulation']['control_dt_s']
     mpc = sc['controller']['mpc']
-    horizon = _frontier_horizon_s(n, dt)
-    r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
+    r = _min_violation(sc, _frontier_horizon_s(n, dt))
     plan_x = np.vstack((x0[None, :3], r['position_m']))
     return {'violation_m': r['violation_m'], 'delta_v_m_s': r['delta_v_m_s'], 'horizon_s': r['horizon_s'],
             'plan_t_s': (dt * np.arange(len(plan_x))).tolist(),
@@ -344,8 +343,11 @@ def least_eq17_violation(sc: dict) -> dict:
 def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> None:
     """Add each run's ``eq17_violation_ratio`` = its ``eq17_violation_m`` over the least one
     (in place), for runs the bound applies to: the same sample time and thrust limits, settled
-    within the bound's horizon. Otherwise None, with ``eq17_violation_ratio_note``."""
+    within the bound's horizon. Otherwise None, with ``eq17_violation_ratio_note``. Those runs
+    also get the least excursion of a manoeuvre at rest by their own settle time
+    (``eq17_violation_bound_at_settle_m``, :func:`least_violation_by`) and the ratio to it."""
     u_max = sc['thrusters']['max_force_N']    # the limits the bound assumes (least_eq17_violation)
+    by_settle = {}                            # settle time [s] -> its least excursion (runs share them)
     for name, run in runs.items():
         run['eq17_violation_ratio'] = None
         skip = ('another sample time than the bound' if run['control_dt_s'] != bound['dt_s']
@@ -356,7 +358,10 @@ def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> N
             run['eq17_violation_ratio_note'] = skip
         elif bound['violation_m'] > 0.0:
             run['eq17_violation_ratio'] = run['eq17_violation_m'] / bound['violation_m']
-            at_settle = least_violation_by(sc, run['settle_time_s'])
+            settle = run['settle_time_s']
+            if settle not in by_settle:
+                by_settle[settle] = least_violation_by(sc, settle)
+            at_settle = by_settle[settle]
             run['eq17_violation_bound_at_settle_m'] = at_settle
             run['eq17_violation_ratio_at_settle'] = (run['eq17_violation_m'] / at_settle
                                                      if at_settle else None)
@@ -364,20 +369,25 @@ def place_on_violation_bound(sc: dict, plan: dict, runs: dict, bound: dict) -> N
             run['eq17_violation_ratio_note'] = 'some plan keeps every bound (least excursion 0)'
 
 
+def _min_violation(sc: dict, horizon_s: float) -> dict:
+    """``bounds.min_violation`` of the scenario's manoeuvre over ``horizon_s`` [s], at its control
+    sample time, thrust limits and eq 17 bounds."""
+    n, mass, x0, u_max = _manoeuvre(sc)
+    mpc = sc['controller']['mpc']
+    return min_violation(n, mass, x0, u_max, horizon_s, mpc['output_min_m'], mpc['output_max_m'],
+                         sc['simulation']['control_dt_s'])
+
+
 def least_violation_by(sc: dict, t_s: float) -> float | None:
     """The least largest eq 17 excursion [m] of a manoeuvre from the scenario's start that is at
     rest at the origin by ``t_s`` [s] (rounded up to the control sample time), as
     ``least_eq17_violation`` over that shorter horizon: the fair floor for a run that settles then.
     None when no plan reaches rest that soon (a run's settle is the 10 m ball, not exact rest)."""
-    n, mass, x0, u_max = _manoeuvre(sc)
     dt = sc['simulation']['control_dt_s']
-    mpc = sc['controller']['mpc']
-    horizon = math.ceil(t_s / dt - 1e-9) * dt
     try:
-        r = min_violation(n, mass, x0, u_max, horizon, mpc['output_min_m'], mpc['output_max_m'], dt)
+        return _min_violation(sc, math.ceil(t_s / dt - 1e-9) * dt)['violation_m']
     except RuntimeError:
         return None
-    return r['violation_m']
 
 
 def lp_time_s(settle_s: float) -> float:

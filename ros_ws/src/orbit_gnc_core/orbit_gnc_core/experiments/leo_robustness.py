@@ -49,14 +49,14 @@ DRAG_ERROR = 0.2
 STEPS_K = (1, 2, 5)
 
 
-def build_mpc(sc: dict) -> MpcController:
-    """The scenario's quadratic MPC, with every ``controller.mpc`` key (terminal, soft included)."""
-    return make_position_controller(sc, 'mpc')   # the one place that maps the YAML to a controller
-
-
 def build_controller(sc: dict, kind: str | None = None):
     """The scenario's ``kind`` controller (default: its ``controller.kind``)."""
-    return make_position_controller(sc, kind or sc['controller']['kind'])
+    return make_position_controller(sc, kind or sc['controller']['kind'])   # the one YAML -> controller map
+
+
+def build_mpc(sc: dict) -> MpcController:
+    """The scenario's quadratic MPC, with every ``controller.mpc`` key (terminal, soft included)."""
+    return build_controller(sc, 'mpc')
 
 
 # What each kind of case does (report.md's legend; the module docstring says the same at length).
